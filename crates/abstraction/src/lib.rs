@@ -1,0 +1,54 @@
+//! The Abstracted Item-Attribute MDP (Ab-MDP) of GX-Chen, Marino and Fergus (ICLR 2025).
+//!
+//! An agent sees an [`AbstractState`]: a multiset of [`Item`]s, each an [`Identity`]
+//! ("ebony wand") with an [`Attribute`] ("in inventory"). It acts through [`Behaviour`]s, each of
+//! which tries to give one item a new attribute. An [`ObjectMap`] turns low-level observations of
+//! an [`Env`] into abstract states, a [`Behaviours`] set supplies the candidate behaviours and
+//! their low-level policies π_b, and [`AbMdp`] runs a behaviour until an abstract transition:
+//! the state changed, or `k` primitive steps passed with no change (paper App. "Abstracted MDP").
+//!
+//! World models implement [`SuccessModel`] (the probability that a behaviour succeeds from a
+//! state) and are fitted to [`TransitionStats`]; planners reach a [`Goal`]. This crate knows
+//! nothing of any concrete environment, planner or learning library.
+//!
+//! ```
+//! use mead_abstraction::{AbstractState, Attribute, Behaviour, Goal, Identity, Item, TransitionStats};
+//!
+//! const IN_WORLD: Attribute = Attribute(0);
+//! const IN_INVENTORY: Attribute = Attribute(2);
+//! let wand = Identity(2305);
+//! let x = AbstractState::new([Item::new(Identity(329), IN_WORLD), Item::new(wand, IN_WORLD)]);
+//!
+//! // b = (wand, in_inventory); Δ(X, b) swaps that one item.
+//! let pick_up = Behaviour::new(Item::new(wand, IN_WORLD), IN_INVENTORY);
+//! let next = x.apply(&pick_up).expect("the wand is in X");
+//! assert!(pick_up.succeeded(&x, &next));
+//! assert!(Goal::item(Item::new(wand, IN_INVENTORY)).is_reached(&next));
+//!
+//! // ρ(X, b) from counts, smoothed with ε.
+//! let mut stats = TransitionStats::new();
+//! stats.record(&x, &pick_up, true);
+//! assert!(stats.rho(&x, &pick_up, 1e-3) > 0.99);
+//! ```
+
+mod abmdp;
+mod behaviour;
+pub mod embedding;
+mod env;
+mod goal;
+mod item;
+mod model;
+mod object_map;
+pub mod rng;
+mod state;
+mod stats;
+
+pub use abmdp::{AbMdp, AbMdpError, AbstractStep, DEFAULT_K};
+pub use behaviour::{Behaviour, single_item_behaviours};
+pub use env::{Env, EnvError, Step};
+pub use goal::Goal;
+pub use item::{Attribute, Identity, Item};
+pub use model::SuccessModel;
+pub use object_map::{Behaviours, ObjectMap};
+pub use state::AbstractState;
+pub use stats::{Counts, DEFAULT_RHO_EPSILON, Entry, TransitionStats};

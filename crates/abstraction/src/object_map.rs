@@ -1,0 +1,40 @@
+//! The object-centric map M and the behaviour policies π_b.
+
+use crate::{AbstractState, Behaviour, Identity};
+
+/// The deterministic object-centric map M: S → X (paper §2.1).
+///
+/// A map may keep per-episode memory (an item's last position or inventory letter): it sees
+/// every observation of an episode in order, starting with [`ObjectMap::reset`].
+pub trait ObjectMap<O> {
+    /// The attribute vocabulary: `attributes()[a]` names [`Attribute(a)`](crate::Attribute).
+    fn attributes(&self) -> &[&'static str];
+
+    /// A short text description of an identity ("ebony wand"), used for identity embeddings.
+    fn describe(&self, identity: Identity) -> String;
+
+    /// Starts an episode from its first observation and returns X₀.
+    fn reset(&mut self, obs: &O) -> &AbstractState;
+
+    /// Maps the observation that followed primitive `action`; `done` marks the episode's last
+    /// observation. Returns the new abstract state.
+    fn update(&mut self, action: usize, obs: &O, done: bool) -> &AbstractState;
+
+    /// The current abstract state.
+    fn state(&self) -> &AbstractState;
+}
+
+/// The behaviour set 𝓑 with its low-level policies π_b (paper §2.1).
+pub trait Behaviours<O> {
+    /// The candidate behaviours of `state`, in a deterministic order.
+    fn candidates(&self, state: &AbstractState) -> Vec<Behaviour>;
+
+    /// Called once when the wrapper starts executing `behaviour` from `state`.
+    fn begin(&mut self, behaviour: &Behaviour, state: &AbstractState, obs: &O) {
+        let _ = (behaviour, state, obs);
+    }
+
+    /// π_b(s): the next primitive action while executing `behaviour`. `state` is the abstract
+    /// state the behaviour started from (it has not changed yet, or the transition would be over).
+    fn act(&mut self, behaviour: &Behaviour, state: &AbstractState, obs: &O) -> usize;
+}

@@ -1,0 +1,156 @@
+//! Transition statistics: success / total counts per (X, b), and the smoothed estimate ρ.
+
+use std::collections::HashMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::{AbstractState, Behaviour};
+
+/// The paper's smoothing constant ε for ρ (App. "Model Fitting": "usually 1e-3").
+pub const DEFAULT_RHO_EPSILON: f64 = 1e-3;
+
+/// Success and visit counts of one (X, b) pair.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Counts {
+    /// Transitions from (X, b) whose X′ held the behaviour's target item.
+    pub successes: u64,
+    /// All transitions from (X, b): N(X, b).
+    pub total: u64,
+}
+
+impl Counts {
+    /// ρ = (successes + ε) / (total + 2ε) (paper App. "Model Fitting"); 0.5 when never visited.
+    pub fn rho(&self, epsilon: f64) -> f64 {
+        (self.successes as f64 + epsilon) / (self.total as f64 + 2.0 * epsilon)
+    }
+}
+
+/// One recorded (X, b) pair with its counts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Entry {
+    /// The state X.
+    pub state: AbstractState,
+    /// The behaviour b.
+    pub behaviour: Behaviour,
+    /// Its counts.
+    pub counts: Counts,
+}
+
+/// Success / total counts per (X, b), the data that the world models are fitted to.
+///
+/// Entries are kept in first-seen order, and every iteration follows that order, so results
+/// never depend on hash order.
+#[derive(Clone, Debug, Default)]
+pub struct TransitionStats {
+    entries: Vec<Entry>,
+    index: HashMap<(AbstractState, Behaviour), usize>,
+    transitions: u64,
+}
+
+impl TransitionStats {
+    /// Empty statistics.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Records one transition from `state` under `behaviour`.
+    pub fn record(&mut self, state: &AbstractState, behaviour: &Behaviour, success: bool) {
+        let key = (state.clone(), *behaviour);
+        let at = match self.index.get(&key) {
+            Some(&at) => at,
+            None => {
+                self.entries.push(Entry {
+                    state: key.0.clone(),
+                    behaviour: key.1,
+                    counts: Counts::default(),
+                });
+                self.index.insert(key, self.entries.len() - 1);
+                self.entries.len() - 1
+            }
+        };
+        let counts = &mut self.entries[at].counts;
+        counts.total += 1;
+        counts.successes += u64::from(success);
+        self.transitions += 1;
+    }
+
+    /// The counts of (state, behaviour); zero when never seen.
+    pub fn counts(&self, state: &AbstractState, behaviour: &Behaviour) -> Counts {
+        // The key is looked up by value; cloning the state is the price of a std HashMap key.
+        self.index
+            .get(&(state.clone(), *behaviour))
+            .map(|&at| self.entries[at].counts)
+            .unwrap_or_default()
+    }
+
+    /// N(X, b): how often `behaviour` was executed from `state`.
+    pub fn visits(&self, state: &AbstractState, behaviour: &Behaviour) -> u64 {
+        self.counts(state, behaviour).total
+    }
+
+    /// ρ(X, b) with smoothing `epsilon`.
+    pub fn rho(&self, state: &AbstractState, behaviour: &Behaviour, epsilon: f64) -> f64 {
+        self.counts(state, behaviour).rho(epsilon)
+    }
+
+    /// The recorded pairs, in first-seen order.
+    pub fn entries(&self) -> &[Entry] {
+        &self.entries
+    }
+
+    /// The number of distinct (X, b) pairs.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// T: the number of recorded transitions.
+    pub fn transitions(&self) -> u64 {
+        self.transitions
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Attribute, Identity, Item};
+
+    fn pair(id: u32) -> (AbstractState, Behaviour) {
+        let item = Item::new(Identity(id), Attribute(0));
+        (AbstractState::new([item]), Behaviour::new(item, Attribute(1)))
+    }
+
+    #[test]
+    fn rho_is_smoothed_towards_one_half() {
+        let mut stats = TransitionStats::new();
+        let (x, b) = pair(1);
+        assert_eq!(stats.rho(&x, &b, DEFAULT_RHO_EPSILON), 0.5);
+        stats.record(&x, &b, true);
+        stats.record(&x, &b, true);
+        stats.record(&x, &b, false);
+        let rho = stats.rho(&x, &b, DEFAULT_RHO_EPSILON);
+        assert!((rho - (2.001 / 3.002)).abs() < 1e-12);
+        assert_eq!(stats.visits(&x, &b), 3);
+        assert_eq!(stats.transitions(), 3);
+    }
+
+    #[test]
+    fn entries_keep_first_seen_order() {
+        let mut stats = TransitionStats::new();
+        for id in [5, 3, 9, 3, 5] {
+            let (x, b) = pair(id);
+            stats.record(&x, &b, false);
+        }
+        let ids: Vec<u32> = stats
+            .entries()
+            .iter()
+            .map(|e| e.behaviour.item.identity.0)
+            .collect();
+        assert_eq!(ids, [5, 3, 9]);
+        assert_eq!(stats.len(), 3);
+    }
+}
