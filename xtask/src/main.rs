@@ -1,1 +1,3 @@
+//! The mead command line (being written).
+
 fn main() {}

@@ -82,7 +82,11 @@ mod tests {
     fn goals_read_from_toml() {
         let g: Goal = toml::from_str("has = { attribute = 4 }").unwrap();
         assert_eq!(g, Goal::any_with(Attribute(4)));
-        let g: Goal = toml::from_str("all = [{ has = { identity = 329, attribute = 3 } }]").unwrap();
-        assert_eq!(g, Goal::All(vec![Goal::item(Item::new(Identity(329), Attribute(3)))]));
+        let g: Goal =
+            toml::from_str("all = [{ has = { identity = 329, attribute = 3 } }]").unwrap();
+        assert_eq!(
+            g,
+            Goal::All(vec![Goal::item(Item::new(Identity(329), Attribute(3)))])
+        );
     }
 }

@@ -45,6 +45,9 @@ mod stats;
 
 pub use abmdp::{AbMdp, AbMdpError, AbstractStep, DEFAULT_K};
 pub use behaviour::{Behaviour, single_item_behaviours};
+pub use embedding::{
+    EmbeddingError, GloveEmbedder, GloveVectors, HashedTextEmbedder, IdentityEmbedder,
+};
 pub use env::{Env, EnvError, Step};
 pub use goal::Goal;
 pub use item::{Attribute, Identity, Item};

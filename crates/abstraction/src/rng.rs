@@ -68,12 +68,19 @@ mod tests {
             counts[below(&mut rng, 7) as usize] += 1;
         }
         // Each bin expects 10000 with sd ≈ 93; 5 sd is a loose, never-flaky bound.
-        assert!(counts.iter().all(|&c| (c as i64 - 10_000).abs() < 470), "{counts:?}");
+        assert!(
+            counts.iter().all(|&c| (c as i64 - 10_000).abs() < 470),
+            "{counts:?}"
+        );
     }
 
     #[test]
     fn unit_stays_in_the_half_open_interval() {
         let mut rng = component_rng(2, "test");
-        assert!((0..10_000).map(|_| unit(&mut rng)).all(|u| (0.0..1.0).contains(&u)));
+        assert!(
+            (0..10_000)
+                .map(|_| unit(&mut rng))
+                .all(|u| (0.0..1.0).contains(&u))
+        );
     }
 }

@@ -43,7 +43,10 @@ impl AbstractState {
     /// How many copies of `item` the state holds.
     pub fn count(&self, item: Item) -> usize {
         let start = self.items.partition_point(|x| *x < item);
-        self.items[start..].iter().take_while(|x| **x == item).count()
+        self.items[start..]
+            .iter()
+            .take_while(|x| **x == item)
+            .count()
     }
 
     /// Whether the state holds at least one copy of `item`.
@@ -134,7 +137,10 @@ mod tests {
         let x = AbstractState::new([item(7, 0), item(7, 0), item(1, 0)]);
         let b = Behaviour::new(item(7, 0), Attribute(2));
         let next = x.apply(&b).unwrap();
-        assert_eq!(next, AbstractState::new([item(7, 0), item(7, 2), item(1, 0)]));
+        assert_eq!(
+            next,
+            AbstractState::new([item(7, 0), item(7, 2), item(1, 0)])
+        );
     }
 
     #[test]
@@ -149,10 +155,9 @@ mod tests {
         let json = serde_json::to_string(&x).unwrap();
         let back: AbstractState = serde_json::from_str(&json).unwrap();
         assert_eq!(back, x);
-        let shuffled: AbstractState = serde_json::from_str(
-            r#"[{"identity":3,"attribute":1},{"identity":1,"attribute":0}]"#,
-        )
-        .unwrap();
+        let shuffled: AbstractState =
+            serde_json::from_str(r#"[{"identity":3,"attribute":1},{"identity":1,"attribute":0}]"#)
+                .unwrap();
         assert_eq!(shuffled, x);
     }
 }

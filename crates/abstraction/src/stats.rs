@@ -121,7 +121,10 @@ mod tests {
 
     fn pair(id: u32) -> (AbstractState, Behaviour) {
         let item = Item::new(Identity(id), Attribute(0));
-        (AbstractState::new([item]), Behaviour::new(item, Attribute(1)))
+        (
+            AbstractState::new([item]),
+            Behaviour::new(item, Attribute(1)),
+        )
     }
 
     #[test]

@@ -1,1 +1,21 @@
-//! Environments (being written).
+//! Fast, faithful environments for MEAD.
+//!
+//! [`minihack`] holds a pure-Rust port of the MiniHack skill tasks that reproduces the
+//! measured behaviour of the real game (NetHack 3.6.6 through NLE) and returns the same
+//! NLE-shaped observation.
+//!
+//! ```
+//! use mead_abstraction::Env;
+//! use mead_envs::minihack::{LiteEnv, Task};
+//!
+//! let mut env = LiteEnv::new(Task::FreezeWand);
+//! let (obs, _) = env.reset(7).unwrap();
+//! assert_eq!(obs.time(), 1);
+//! let step = env.step(8).unwrap(); // PICKUP
+//! assert!(!step.terminated);
+//! ```
+
+pub mod minihack;
+pub mod registry;
+
+pub use registry::{RegistryError, TaskSpec, lookup, tasks};

@@ -1,1 +1,0 @@
-//! Identity and attribute embeddings (being written).

@@ -1,0 +1,160 @@
+//! The task registry: task ids (`minihack/freeze-wand`, ...) with their low-level environment,
+//! their abstraction and their evaluation goal.
+
+use mead_abstraction::{AbMdp, AbMdpError, Attribute, Goal, Identity, Item};
+use thiserror::Error;
+
+use crate::minihack::behaviours::MiniHackBehaviours;
+use crate::minihack::glyphs::AGENT;
+use crate::minihack::map::{MiniHackMap, attr};
+use crate::minihack::{LiteEnv, Task};
+
+/// The low-level environment of a registered task.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum EnvKind {
+    /// The pure-Rust MiniHack port.
+    MiniHackLite(Task),
+}
+
+/// The abstraction (object map M and behaviours π_b) of a registered task.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum AbstractionKind {
+    /// The hand-crafted MiniHack map and the scripted behaviours.
+    MiniHackScripted,
+}
+
+/// One registered task.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskSpec {
+    /// The id, e.g. `minihack/freeze-wand`.
+    pub id: String,
+    /// The low-level environment.
+    pub env: EnvKind,
+    /// The abstraction.
+    pub abstraction: AbstractionKind,
+    /// The goal that evaluation plans to (success itself is the environment's reward).
+    pub goal: Goal,
+}
+
+/// A lite MiniHack task wrapped as an Ab-MDP with the hand-crafted abstraction.
+pub type MiniHackLiteAbMdp = AbMdp<LiteEnv, MiniHackMap, MiniHackBehaviours>;
+
+/// Why the registry refused.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum RegistryError {
+    /// No task has this id.
+    #[error("unknown task id {id:?}; the known ids are: {known}")]
+    UnknownTask {
+        /// The refused id.
+        id: String,
+        /// The known ids, comma-separated.
+        known: String,
+    },
+    /// Building the Ab-MDP failed.
+    #[error(transparent)]
+    AbMdp(#[from] AbMdpError),
+}
+
+fn agent(attribute: Attribute) -> Goal {
+    Goal::item(Item::new(Identity(AGENT as u32), attribute))
+}
+
+fn minihack_goal(task: Task) -> Goal {
+    let levitating = agent(attr::LEVITATING);
+    let used = Goal::any_with(attr::USED);
+    match task {
+        Task::LevitateBoots | Task::LevitatePotion | Task::LevitateRing => levitating,
+        Task::FreezeHorn | Task::FreezeWand | Task::FreezeRandom => used,
+        Task::Sandbox => Goal::Any(vec![levitating, used]),
+        Task::LevitateFreeze => Goal::All(vec![levitating, used]),
+    }
+}
+
+/// Every registered task, in a fixed order.
+pub fn tasks() -> Vec<TaskSpec> {
+    Task::ALL
+        .into_iter()
+        .map(|task| TaskSpec {
+            id: format!("minihack/{}", task.slug()),
+            env: EnvKind::MiniHackLite(task),
+            abstraction: AbstractionKind::MiniHackScripted,
+            goal: minihack_goal(task),
+        })
+        .collect()
+}
+
+/// The task with this id.
+pub fn lookup(id: &str) -> Result<TaskSpec, RegistryError> {
+    let all = tasks();
+    match all.iter().position(|t| t.id == id) {
+        Some(i) => Ok(all.into_iter().nth(i).expect("found")),
+        None => Err(RegistryError::UnknownTask {
+            id: id.to_owned(),
+            known: all
+                .iter()
+                .map(|t| t.id.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        }),
+    }
+}
+
+impl TaskSpec {
+    /// The lite MiniHack task behind this spec.
+    pub fn minihack_task(&self) -> Task {
+        match self.env {
+            EnvKind::MiniHackLite(task) => task,
+        }
+    }
+
+    /// The task as an Ab-MDP: the environment, the object map, and the behaviours with their
+    /// random stream seeded from `behaviour_seed`; `k` is the unchanged-steps limit.
+    pub fn make_abmdp(
+        &self,
+        behaviour_seed: u64,
+        k: u32,
+    ) -> Result<MiniHackLiteAbMdp, RegistryError> {
+        let task = self.minihack_task();
+        Ok(AbMdp::new(
+            LiteEnv::new(task),
+            MiniHackMap::new(task),
+            MiniHackBehaviours::new(task, behaviour_seed),
+            k,
+        )?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_minihack_task_is_registered_by_slug() {
+        let ids: Vec<String> = tasks().into_iter().map(|t| t.id).collect();
+        assert_eq!(ids.len(), 8);
+        assert!(ids.contains(&"minihack/freeze-wand".to_owned()));
+        assert_eq!(
+            lookup("minihack/sandbox").unwrap().minihack_task(),
+            Task::Sandbox
+        );
+    }
+
+    #[test]
+    fn an_unknown_id_is_refused_with_the_known_ids() {
+        let err = lookup("minihack/freez-wand").unwrap_err().to_string();
+        assert!(err.contains("\"minihack/freez-wand\""), "{err}");
+        assert!(err.contains("minihack/freeze-wand"), "{err}");
+    }
+
+    #[test]
+    fn zero_k_is_refused() {
+        let spec = lookup("minihack/freeze-wand").unwrap();
+        assert!(matches!(
+            spec.make_abmdp(0, 0),
+            Err(RegistryError::AbMdp(AbMdpError::ZeroK))
+        ));
+    }
+}
