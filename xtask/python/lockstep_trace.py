@@ -8,20 +8,16 @@ flint and rock counts, blessed starting items, visible task objects), then play 
 every step: action, final message line, the step's message list, hero position, time, HP,
 condition bits, inventory (letter, glyph, text), the glyphs of the room, reward, end status.
 On terminal steps the state is the pre-quit / at-death snapshot (as the bridge returns).
-Needs nle==1.3.0 and minihack==1.0.2; MEAD-* ids need shared/tools/minihack/mead_envs.py on
-the path (pass its folder in MEAD_ENVS_DIR).
+Needs nle==1.3.0 and minihack==1.0.2.
 """
 import json
-import os
 import sys
 
 import gymnasium as gym
 import minihack  # noqa: F401
 import numpy as np
 
-if os.environ.get("MEAD_ENVS_DIR"):
-    sys.path.insert(0, os.environ["MEAD_ENVS_DIR"])
-    import mead_envs  # noqa: F401
+import mead_envs  # noqa: F401  (registers MEAD-Sandbox-v0 and MEAD-LevitateFreeze-v0; beside this file)
 
 KEYS = ["glyphs", "blstats", "message", "inv_glyphs", "inv_letters", "inv_oclasses", "inv_strs"]
 AGENT = 329
@@ -87,7 +83,7 @@ def main():
     first_seed = int(sys.argv[4]) if len(sys.argv) > 4 else 0
     rec = Recorder(gym_id)
     u = rec.env
-    small = "Levitate" in gym_id
+    small = gym_id.startswith("MiniHack-Levitate")
     room = (36, 9, 5, 5) if small else (36, 7, 8, 8)
     n_actions = u.action_space.n
     with open(out_path, "w") as out:

@@ -262,17 +262,22 @@ pub(crate) mod tests {
         let (mut s, mut d) = (0.0, 0.0);
         for ry in 0..8 {
             for rx in 0..8 {
-                let mut best = (Dir::N, -1.0);
+                let table = crate::minihack::behaviours::BEST_FREEZE_DIR[ry as usize][rx as usize];
+                let (mut best, mut of_table) = (0.0f64, 0.0);
                 for dir in Dir::ALL {
                     let (si, di) = exact_outcome(LARGE_ROOM, cell(rx, ry), dir.delta(), false);
                     s += si;
                     d += di;
-                    if si > best.1 + 1e-12 {
-                        best = (dir, si);
+                    best = best.max(si);
+                    if dir == table {
+                        of_table = si;
                     }
                 }
-                let table = crate::minihack::behaviours::BEST_FREEZE_DIR[ry as usize][rx as usize];
-                assert_eq!(best.0, table, "cell ({rx}, {ry})");
+                // Some cells have two equally good directions (the room's symmetry).
+                assert!(
+                    of_table >= best - 1e-9,
+                    "cell ({rx}, {ry}): {of_table} < {best}"
+                );
             }
         }
         let (s, d) = (s / 512.0, d / 512.0);

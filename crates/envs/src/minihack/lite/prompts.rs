@@ -160,7 +160,12 @@ impl Game {
         let Some(i) = self.inv_index(letter) else {
             return;
         };
-        self.tty.put("You start playing your horn.");
+        let horn = if self.known.has(Kind::FrostHorn) {
+            "You start playing your frost horn."
+        } else {
+            "You start playing your horn."
+        };
+        self.tty.put(horn);
         if self.inv[i].spe > 0 {
             self.inv[i].spe -= 1;
             self.tty.prompt("In what direction? ");

@@ -1,0 +1,278 @@
+//! `cargo xtask bench envs`: throughput of every lite task, next to the real game when it is
+//! importable, with lite/real ratios.
+
+use std::path::{Path, PathBuf};
+use std::process::Command as Process;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use mead_abstraction::Env;
+use mead_abstraction::rng::{below, component_rng};
+use mead_envs::minihack::expert::{DirRule, Expert};
+use mead_envs::minihack::{LiteEnv, Task};
+
+/// Options of `bench envs`.
+#[derive(Debug)]
+pub struct Options {
+    /// Random-policy steps per lite task.
+    pub steps: u64,
+    /// Resets per lite task.
+    pub resets: u64,
+    /// Random-policy steps per real task (0: skip the real game).
+    pub real_steps: u64,
+    /// Resets per real task.
+    pub real_resets: u64,
+}
+
+impl Options {
+    /// Parses `--steps N --resets N --real-steps N --real-resets N --no-real`.
+    pub fn parse(args: &[String]) -> Result<Self> {
+        let mut o = Self {
+            steps: 2_000_000,
+            resets: 200_000,
+            real_steps: 20_000,
+            real_resets: 300,
+        };
+        let mut it = args.iter();
+        while let Some(flag) = it.next() {
+            let mut value = |name: &str| -> Result<u64> {
+                let v = it
+                    .next()
+                    .with_context(|| format!("{name} needs a number"))?;
+                v.parse()
+                    .with_context(|| format!("{name} {v:?}: not a whole number"))
+            };
+            match flag.as_str() {
+                "--steps" => o.steps = value("--steps")?.max(1),
+                "--resets" => o.resets = value("--resets")?.max(1),
+                "--real-steps" => o.real_steps = value("--real-steps")?,
+                "--real-resets" => o.real_resets = value("--real-resets")?.max(1),
+                "--no-real" => o.real_steps = 0,
+                other => bail!(
+                    "unknown option {other:?} for `bench envs` (known: --steps, --resets, --real-steps, --real-resets, --no-real)"
+                ),
+            }
+        }
+        Ok(o)
+    }
+}
+
+/// Throughput of one task.
+#[derive(Clone, Copy, Debug, Default)]
+struct Throughput {
+    random_steps_per_s: f64,
+    resets_per_s: f64,
+    expert_steps_per_s: f64,
+}
+
+fn lite(task: Task, o: &Options) -> Result<Throughput> {
+    let mut env = LiteEnv::new(task);
+    let mut rng = component_rng(0, "bench");
+    let n = env.num_actions() as u32;
+    let mut seed = 0u64;
+    env.reset(seed)?;
+    let t = Instant::now();
+    for _ in 0..o.steps {
+        if env.step(below(&mut rng, n) as usize)?.done() {
+            seed += 1;
+            env.reset(seed)?;
+        }
+    }
+    let random_steps_per_s = o.steps as f64 / t.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    for s in 0..o.resets {
+        env.reset(s)?;
+    }
+    let resets_per_s = o.resets as f64 / t.elapsed().as_secs_f64();
+
+    let mut expert = Expert::new(task, DirRule::Best, 0);
+    let (mut steps, mut seed) = (0u64, 0u64);
+    let t = Instant::now();
+    while steps < o.steps / 4 {
+        let (obs, _) = env.reset(seed)?;
+        expert.reset(obs);
+        seed += 1;
+        loop {
+            let action = expert.act(env.observation());
+            steps += 1;
+            if env.step(action)?.done() {
+                break;
+            }
+        }
+    }
+    let expert_steps_per_s = steps as f64 / t.elapsed().as_secs_f64();
+    Ok(Throughput {
+        random_steps_per_s,
+        resets_per_s,
+        expert_steps_per_s,
+    })
+}
+
+/// A Python that imports `nle` and `minihack`: `$MEAD_PYTHON`, the project's
+/// `.venv-minihack`, or `python3`.
+fn find_python(root: &Path) -> Result<PathBuf, String> {
+    let mut candidates = Vec::new();
+    if let Some(p) = std::env::var_os("MEAD_PYTHON") {
+        candidates.push(PathBuf::from(p));
+    }
+    candidates.push(root.join(".venv-minihack/bin/python"));
+    candidates.push(PathBuf::from("python3"));
+    let mut tried = Vec::new();
+    for py in candidates {
+        let ok = Process::new(&py)
+            .args(["-c", "import nle, minihack"])
+            .output()
+            .map(|out| out.status.success())
+            .unwrap_or(false);
+        if ok {
+            return Ok(py);
+        }
+        tried.push(py.display().to_string());
+    }
+    Err(format!(
+        "no Python with nle and minihack (tried {}); set MEAD_PYTHON or `pip install nle==1.3.0 minihack==1.0.2 gymnasium==1.2.0`",
+        tried.join(", ")
+    ))
+}
+
+fn real(root: &Path, python: &Path, o: &Options) -> Result<Vec<Throughput>> {
+    let script = root.join("xtask/python/real_throughput.py");
+    let mut cmd = Process::new(python);
+    cmd.arg(&script)
+        .arg(o.real_steps.to_string())
+        .arg(o.real_resets.to_string())
+        .args(Task::ALL.map(Task::gym_id));
+    let out = cmd
+        .output()
+        .with_context(|| format!("running {}", script.display()))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut rows = vec![None; Task::ALL.len()];
+    for line in text.lines().filter(|l| l.starts_with('{')) {
+        let field = |name: &str| -> Option<f64> {
+            let at = line.find(&format!("\"{name}\": "))? + name.len() + 4;
+            let rest = &line[at..];
+            let end = rest.find([',', '}'])?;
+            rest[..end].trim().parse().ok()
+        };
+        let id = line.split('"').nth(3).unwrap_or_default();
+        if let Some(i) = Task::ALL.iter().position(|t| t.gym_id() == id) {
+            rows[i] = Some(Throughput {
+                random_steps_per_s: field("random_steps_per_s").unwrap_or(f64::NAN),
+                resets_per_s: field("resets_per_s").unwrap_or(f64::NAN),
+                expert_steps_per_s: field("expert_steps_per_s").unwrap_or(f64::NAN),
+            });
+        }
+    }
+    if rows.iter().all(Option::is_none) {
+        bail!(
+            "the real-game benchmark printed nothing:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    Ok(rows
+        .into_iter()
+        .map(|r| {
+            r.unwrap_or(Throughput {
+                random_steps_per_s: f64::NAN,
+                resets_per_s: f64::NAN,
+                expert_steps_per_s: f64::NAN,
+            })
+        })
+        .collect())
+}
+
+fn loadavg() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|_| "?".into())
+}
+
+/// Runs the benchmark and prints the table.
+pub fn run(root: &Path, o: &Options) -> Result<()> {
+    println!("bench envs: load average at start {}", loadavg());
+    println!(
+        "lite: {} random steps, {} resets, {} expert steps per task (release build)",
+        o.steps,
+        o.resets,
+        o.steps / 4
+    );
+    let lite_rows: Vec<Throughput> = Task::ALL
+        .iter()
+        .map(|&t| lite(t, o))
+        .collect::<Result<_>>()?;
+    let real_rows = if o.real_steps == 0 {
+        println!("real: skipped (--no-real)");
+        None
+    } else {
+        match find_python(root) {
+            Ok(py) => {
+                println!(
+                    "real: {} random steps, {} resets per task with {}",
+                    o.real_steps,
+                    o.real_resets,
+                    py.display()
+                );
+                Some(real(root, &py, o)?)
+            }
+            Err(why) => {
+                println!("real: skipped ({why})");
+                None
+            }
+        }
+    };
+    println!();
+    println!(
+        "{:16} {:>13} {:>11} {:>7} | {:>11} {:>9} {:>7} | {:>13} {:>11} {:>7}",
+        "task",
+        "lite steps/s",
+        "real",
+        "ratio",
+        "lite resets/s",
+        "real",
+        "ratio",
+        "lite expert/s",
+        "real",
+        "ratio"
+    );
+    let fmt = |x: f64| {
+        if x.is_nan() {
+            "-".to_owned()
+        } else {
+            format!("{x:.0}")
+        }
+    };
+    for (i, task) in Task::ALL.iter().enumerate() {
+        let l = lite_rows[i];
+        let r = real_rows
+            .as_ref()
+            .map(|rows| rows[i])
+            .unwrap_or(Throughput {
+                random_steps_per_s: f64::NAN,
+                resets_per_s: f64::NAN,
+                expert_steps_per_s: f64::NAN,
+            });
+        let ratio = |a: f64, b: f64| {
+            if b.is_nan() {
+                "-".to_owned()
+            } else {
+                format!("{:.0}x", a / b)
+            }
+        };
+        println!(
+            "{:16} {:>13} {:>11} {:>7} | {:>11} {:>9} {:>7} | {:>13} {:>11} {:>7}",
+            task.slug(),
+            fmt(l.random_steps_per_s),
+            fmt(r.random_steps_per_s),
+            ratio(l.random_steps_per_s, r.random_steps_per_s),
+            fmt(l.resets_per_s),
+            fmt(r.resets_per_s),
+            ratio(l.resets_per_s, r.resets_per_s),
+            fmt(l.expert_steps_per_s),
+            fmt(r.expert_steps_per_s),
+            ratio(l.expert_steps_per_s, r.expert_steps_per_s)
+        );
+    }
+    println!("\nload average at end {}", loadavg());
+    Ok(())
+}
