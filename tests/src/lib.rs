@@ -1,1 +1,3 @@
-//! End-to-end tests live in `tests/tests/`.
+//! End-to-end tests that cross mead's crates live in `tests/tests/`. This library compiles
+//! the README's Rust example, so that it stays true.
+#![doc = include_str!("../../README.md")]

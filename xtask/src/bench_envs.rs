@@ -91,7 +91,7 @@ fn lite(task: Task, o: &Options) -> Result<Throughput> {
     let t = Instant::now();
     while steps < o.steps / 4 {
         let (obs, _) = env.reset(seed)?;
-        expert.reset(obs);
+        let _ = expert.reset(obs);
         seed += 1;
         loop {
             let action = expert.act(env.observation());

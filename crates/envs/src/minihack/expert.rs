@@ -70,8 +70,9 @@ impl Expert {
         }
     }
 
-    /// Plans the episode from its first observation.
-    pub fn reset(&mut self, obs: &NleObs) {
+    /// Plans the episode from its first observation. Returns false when the expert has no
+    /// plan: no object visible in the Sandbox, or only one of the two in LevitateFreeze.
+    pub fn reset(&mut self, obs: &NleObs) -> bool {
         let hero = obs.hero();
         let mut objects: Vec<((i32, i32), i16)> = Vec::new();
         for (y, row) in obs.glyphs.iter().enumerate() {
@@ -117,6 +118,11 @@ impl Expert {
                 at = (at.0 + dx, at.1 + dy);
             }
             self.queue.push_back(b',');
+        }
+        match self.task {
+            Task::Sandbox => !self.fetch.is_empty(),
+            Task::LevitateFreeze => self.fetch.len() == 2,
+            _ => true,
         }
     }
 

@@ -9,6 +9,7 @@ pub mod glyphs;
 pub mod lite;
 pub mod map;
 pub mod obs;
+pub mod parity;
 pub mod rollout;
 pub mod task;
 

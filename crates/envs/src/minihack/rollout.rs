@@ -118,22 +118,27 @@ fn flint_held(obs: &NleObs) -> u32 {
         .sum()
 }
 
-/// Runs `episodes` episodes with seeds `first_seed..`, choosing actions with `policy`
-/// (called with the observation; `start` is called after each reset).
+/// Runs episodes with seeds `first_seed..`, choosing actions with `policy` (called with the
+/// observation). `start` is called after each reset and may skip the episode (return
+/// false); skipped episodes are not counted, and `episodes` counts the played ones.
 pub fn run_episodes<E>(
     env: &mut E,
     first_seed: u64,
     episodes: usize,
-    mut start: impl FnMut(&NleObs),
+    mut start: impl FnMut(&NleObs) -> bool,
     mut policy: impl FnMut(&NleObs) -> usize,
 ) -> Result<RolloutStats, EnvError>
 where
     E: Env<Obs = NleObs, Info = NleInfo>,
 {
     let mut stats = RolloutStats::default();
-    for ep in 0..episodes {
-        let (obs, _) = env.reset(first_seed + ep as u64)?;
-        start(obs);
+    let mut seed = first_seed;
+    while stats.n() < episodes {
+        let (obs, _) = env.reset(seed)?;
+        seed += 1;
+        if !start(obs) {
+            continue;
+        }
         let flint_start = flint_held(obs);
         let mut flint_before_last;
         let (mut ret, mut steps, mut penalty_steps) = (0.0, 0u32, 0u32);
@@ -177,12 +182,14 @@ where
         env,
         first_seed,
         episodes,
-        |_| {},
+        |_| true,
         |_| below(&mut rng, n) as usize,
     )
 }
 
-/// The scripted expert on `task` (spec §9, §11).
+/// The scripted expert on `task` (spec §9, §11). As in the measurements, episodes where the
+/// expert cannot see what it needs at reset (Sandbox: no object; LevitateFreeze: an object
+/// under the hero) are skipped.
 pub fn expert<E>(
     env: &mut E,
     task: Task,
