@@ -5,19 +5,15 @@
 
 use mead_abstraction::{AbstractState, Attribute, Behaviour, Goal, Item};
 use mead_envs::lookup;
-use mead_envs::minihack::glyphs::{self, AGENT};
+use mead_envs::minihack::glyphs::{AGENT, TaskObject};
 use mead_envs::minihack::map::attr;
 
 fn is_levitation_item(glyph: u32) -> bool {
-    let g = glyph as i16;
-    glyphs::BOOTS.index(g).is_some()
-        || glyphs::RINGS.index(g).is_some()
-        || glyphs::POTIONS.index(g).is_some()
+    TaskObject::of(glyph as i16).is_some_and(TaskObject::levitates)
 }
 
 fn is_freeze_item(glyph: u32) -> bool {
-    let g = glyph as i16;
-    glyphs::WANDS.index(g).is_some() || g == glyphs::FROST_HORN
+    TaskObject::of(glyph as i16).is_some_and(TaskObject::freezes)
 }
 
 /// The next step towards holding `item` and then using it.

@@ -4,22 +4,9 @@
 //! `cargo run --release -p mead-envs --example lockstep -- <task-slug> <trace.jsonl> [max-report]`
 
 use mead_abstraction::Env;
-use mead_envs::minihack::lite::Scenario;
+use mead_envs::minihack::lite::{RANDOM_OUTCOMES, Scenario};
 use mead_envs::minihack::{LiteEnv, Task};
 use serde_json::Value;
-
-/// Real-game events whose outcome is random: comparison stops after them.
-const RANDOM_EVENTS: [&str; 9] = [
-    "dressing maneuver",
-    "bolt of cold",
-    "ghost",
-    "djinni",
-    "Ouch!",
-    "wrest",
-    "Nothing happens",
-    "glows and fades",
-    "You produce",
-];
 
 fn lite_frame(env: &LiteEnv, task: Task) -> Value {
     let obs = env.observation();
@@ -106,7 +93,7 @@ fn main() {
             let msgs = real["msgs"].to_string()
                 + real["msg"].as_str().unwrap_or("")
                 + &lite["msgs"].to_string();
-            if RANDOM_EVENTS.iter().any(|e| msgs.contains(e)) {
+            if RANDOM_OUTCOMES.iter().any(|e| msgs.contains(e)) {
                 stopped_random += 1;
                 diverged = true;
                 break;

@@ -10,22 +10,9 @@
 
 use mead_abstraction::Env;
 use mead_abstraction::rng::fnv1a64;
-use mead_envs::minihack::lite::Scenario;
+use mead_envs::minihack::lite::{RANDOM_OUTCOMES, Scenario};
 use mead_envs::minihack::{LiteEnv, NleObs, Task};
 use serde_json::Value;
-
-/// Events whose outcome the replay cannot reproduce (the same list as the compactor's).
-const RANDOM_EVENTS: [&str; 9] = [
-    "dressing maneuver",
-    "bolt of cold",
-    "ghost",
-    "djinni",
-    "Ouch!",
-    "wrest",
-    "Nothing happens",
-    "glows and fades",
-    "You produce",
-];
 
 /// The digest string of `compact_traces.py`.
 fn digest(obs: &NleObs, task: Task, reward: f64, end: i8) -> String {
@@ -100,7 +87,7 @@ fn replay(task: Task) {
             let (reward, end) = (step.reward, step.info.end_status as i8);
             let obs = env.observation();
             let lite_text = obs.messages.join(" ") + obs.message();
-            if RANDOM_EVENTS.iter().any(|e| lite_text.contains(e)) {
+            if RANDOM_OUTCOMES.iter().any(|e| lite_text.contains(e)) {
                 break; // the lite game drew a random outcome where the real one printed nothing
             }
             let got = digest(obs, task, reward, end);

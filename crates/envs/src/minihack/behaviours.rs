@@ -17,7 +17,7 @@
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
 use mead_abstraction::{AbstractState, Behaviour, Behaviours, single_item_behaviours};
 
-use super::glyphs::{self, AGENT};
+use super::glyphs::{self, AGENT, TaskObject};
 use super::map::attr;
 use super::obs::NleObs;
 use super::task::{Command, Dir, Task};
@@ -42,46 +42,14 @@ pub const BEST_FREEZE_DIR: [[Dir; 8]; 8] = {
 /// The stream name of the behaviours' random fallback: `component_rng(seed, STREAM)`.
 pub const STREAM: &str = "minihack-behaviours";
 
-/// What a task object is, from its glyph.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Usable {
-    Boots,
-    Ring,
-    Potion,
-    Wand,
-    Horn,
-}
-
-impl Usable {
-    fn of(glyph: i16) -> Option<Self> {
-        if glyphs::BOOTS.index(glyph).is_some() {
-            Some(Usable::Boots)
-        } else if glyphs::RINGS.index(glyph).is_some() {
-            Some(Usable::Ring)
-        } else if glyphs::POTIONS.index(glyph).is_some() {
-            Some(Usable::Potion)
-        } else if glyphs::WANDS.index(glyph).is_some() {
-            Some(Usable::Wand)
-        } else if glyph == glyphs::FROST_HORN {
-            Some(Usable::Horn)
-        } else {
-            None
-        }
-    }
-
-    fn levitates(self) -> bool {
-        matches!(self, Usable::Boots | Usable::Ring | Usable::Potion)
-    }
-
-    /// The getobj verb of the command that uses it.
-    fn verb(self) -> &'static str {
-        match self {
-            Usable::Boots => "wear",
-            Usable::Ring => "put on",
-            Usable::Potion => "drink",
-            Usable::Wand => "zap",
-            Usable::Horn => "use or apply",
-        }
+/// The getobj verb of the command that uses a task object.
+fn verb(object: TaskObject) -> &'static str {
+    match object {
+        TaskObject::Boots => "wear",
+        TaskObject::Ring => "put on",
+        TaskObject::Potion => "drink",
+        TaskObject::Wand => "zap",
+        TaskObject::Horn => "use or apply",
     }
 }
 
@@ -91,7 +59,7 @@ enum Plan {
     Walk(i16),
     StepOff,
     PickUp,
-    Use(i16, Usable),
+    Use(i16, TaskObject),
     Incompetent,
 }
 
@@ -137,7 +105,7 @@ impl MiniHackBehaviours {
             if b.item.attribute == attr::IN_WORLD && b.to == attr::LEVITATING {
                 let lev = obs
                     .inventory()
-                    .filter_map(|s| Usable::of(s.glyph).map(|u| (s.glyph, u)))
+                    .filter_map(|s| TaskObject::of(s.glyph).map(|u| (s.glyph, u)))
                     .find(|(_, u)| u.levitates());
                 if let Some((g, u)) = lev {
                     return Plan::Use(g, u);
@@ -149,7 +117,7 @@ impl MiniHackBehaviours {
             (attr::IN_WORLD, attr::STANDING_ON) => Plan::Walk(glyph),
             (attr::STANDING_ON, attr::IN_INVENTORY) => Plan::PickUp,
             (attr::STANDING_ON, attr::IN_WORLD) => Plan::StepOff,
-            (attr::IN_INVENTORY, attr::USED) => match Usable::of(glyph) {
+            (attr::IN_INVENTORY, attr::USED) => match TaskObject::of(glyph) {
                 Some(u) => Plan::Use(glyph, u),
                 None => Plan::Incompetent,
             },
@@ -164,7 +132,7 @@ impl MiniHackBehaviours {
         if let Some(rest) = msg.strip_prefix("What do you want to ") {
             let verb = rest.split_once('?').map_or("", |(v, _)| v);
             if let Plan::Use(g, u) = plan
-                && u.verb() == verb
+                && self::verb(u) == verb
             {
                 return held(g);
             }
@@ -183,7 +151,7 @@ impl MiniHackBehaviours {
         }
         if msg.starts_with("Improvise?") {
             return Some(match plan {
-                Plan::Use(_, Usable::Horn) => b'y',
+                Plan::Use(_, TaskObject::Horn) => b'y',
                 _ => b'n',
             });
         }
@@ -192,7 +160,7 @@ impl MiniHackBehaviours {
         }
         if msg.starts_with("In what direction?") {
             return Some(match plan {
-                Plan::Use(_, Usable::Wand | Usable::Horn) => self.best_direction(obs).key(),
+                Plan::Use(_, TaskObject::Wand | TaskObject::Horn) => self.best_direction(obs).key(),
                 // PICKUP is no direction: a pending throw is called off.
                 _ => b',',
             });
@@ -239,11 +207,11 @@ impl MiniHackBehaviours {
             Plan::Use(glyph, usable) => {
                 obs.inventory().find(|s| s.glyph == glyph)?;
                 self.command_key(match usable {
-                    Usable::Boots => &[Command::Wear, Command::PutOn],
-                    Usable::Ring => &[Command::PutOn, Command::Wear],
-                    Usable::Potion => &[Command::Quaff],
-                    Usable::Wand => &[Command::Zap],
-                    Usable::Horn => &[Command::Apply],
+                    TaskObject::Boots => &[Command::Wear, Command::PutOn],
+                    TaskObject::Ring => &[Command::PutOn, Command::Wear],
+                    TaskObject::Potion => &[Command::Quaff],
+                    TaskObject::Wand => &[Command::Zap],
+                    TaskObject::Horn => &[Command::Apply],
                 })
             }
         }

@@ -7,7 +7,7 @@ use std::collections::VecDeque;
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
 
 use super::behaviours::BEST_FREEZE_DIR;
-use super::glyphs::{self, AGENT};
+use super::glyphs::{self, AGENT, TaskObject};
 use super::obs::NleObs;
 use super::task::{Dir, Task};
 
@@ -22,25 +22,19 @@ pub enum DirRule {
     Uniform,
 }
 
-/// What kind of task object a glyph is.
+/// The command key that uses the task object a glyph shows.
 fn kind(glyph: i16) -> Option<u8> {
-    if glyphs::BOOTS.index(glyph).is_some() {
-        Some(b'W')
-    } else if glyphs::RINGS.index(glyph).is_some() {
-        Some(b'P')
-    } else if glyphs::POTIONS.index(glyph).is_some() {
-        Some(b'q')
-    } else if glyphs::WANDS.index(glyph).is_some() {
-        Some(b'z')
-    } else if glyph == glyphs::FROST_HORN {
-        Some(b'a')
-    } else {
-        None
-    }
+    Some(match TaskObject::of(glyph)? {
+        TaskObject::Boots => b'W',
+        TaskObject::Ring => b'P',
+        TaskObject::Potion => b'q',
+        TaskObject::Wand => b'z',
+        TaskObject::Horn => b'a',
+    })
 }
 
 fn is_freeze(glyph: i16) -> bool {
-    matches!(kind(glyph), Some(b'z' | b'a'))
+    TaskObject::of(glyph).is_some_and(TaskObject::freezes)
 }
 
 /// A scripted expert for one task (the key sequences of `shared/tools/minihack/expert.py`).

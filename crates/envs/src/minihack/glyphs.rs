@@ -212,6 +212,51 @@ pub const MILKY_POTION: i16 = 2178 + 12;
 /// The smoky potion's glyph (a djinni may emerge, p = 1/13 per quaff).
 pub const SMOKY_POTION: i16 = 2178 + 15;
 
+/// The task objects, as their glyph shows them (every boots, ring and potion glyph of these
+/// tasks is a levitation item).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TaskObject {
+    /// Levitation boots (a boots glyph).
+    Boots,
+    /// A ring of levitation (a ring glyph).
+    Ring,
+    /// A potion of levitation (a potion glyph).
+    Potion,
+    /// A wand of cold (a wand glyph).
+    Wand,
+    /// The frost horn.
+    Horn,
+}
+
+impl TaskObject {
+    /// The task object a glyph shows, if any.
+    pub fn of(glyph: i16) -> Option<Self> {
+        if BOOTS.index(glyph).is_some() {
+            Some(Self::Boots)
+        } else if RINGS.index(glyph).is_some() {
+            Some(Self::Ring)
+        } else if POTIONS.index(glyph).is_some() {
+            Some(Self::Potion)
+        } else if WANDS.index(glyph).is_some() {
+            Some(Self::Wand)
+        } else if glyph == FROST_HORN {
+            Some(Self::Horn)
+        } else {
+            None
+        }
+    }
+
+    /// Whether using it makes the hero levitate.
+    pub fn levitates(self) -> bool {
+        matches!(self, Self::Boots | Self::Ring | Self::Potion)
+    }
+
+    /// Whether using it sends a bolt of cold.
+    pub fn freezes(self) -> bool {
+        matches!(self, Self::Wand | Self::Horn)
+    }
+}
+
 /// Whether a map glyph is scenery that the object map filters out (stone, floor, walls, ...).
 pub fn is_scenery(glyph: i16) -> bool {
     matches!(

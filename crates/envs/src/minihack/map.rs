@@ -110,6 +110,24 @@ impl MiniHackMap {
             .extend(obs.inventory().map(|slot| (slot.letter, slot.glyph)));
     }
 
+    /// Adds what the scan left unmatched: map glyphs as new in_world items, inventory letters
+    /// as new in_inventory items.
+    fn add_unmatched(&mut self) {
+        let world = self.world.iter().map(|&(pos, glyph)| MapItem {
+            glyph,
+            attr: attr::IN_WORLD,
+            pos,
+            letter: 0,
+        });
+        let inventory = self.inventory.iter().map(|&(letter, glyph)| MapItem {
+            glyph,
+            attr: attr::IN_INVENTORY,
+            pos: (0, 0),
+            letter,
+        });
+        self.items.extend(world.chain(inventory));
+    }
+
     fn rebuild_state(&mut self) {
         self.state = self
             .items
@@ -143,22 +161,7 @@ impl ObjectMap<NleObs> for MiniHackMap {
             letter: 0,
         });
         self.scan(obs);
-        for &(pos, glyph) in &self.world {
-            self.items.push(MapItem {
-                glyph,
-                attr: attr::IN_WORLD,
-                pos,
-                letter: 0,
-            });
-        }
-        for &(letter, glyph) in &self.inventory {
-            self.items.push(MapItem {
-                glyph,
-                attr: attr::IN_INVENTORY,
-                pos: (0, 0),
-                letter,
-            });
-        }
+        self.add_unmatched();
         self.prompt.clear();
         self.prompt.push_str(obs.message());
         self.rebuild_state();
@@ -225,22 +228,7 @@ impl ObjectMap<NleObs> for MiniHackMap {
                 }
             }
             // 3. New map glyphs (stairs revealed, thrown stones, a ghost) and 4. new letters.
-            for &(pos, glyph) in &self.world {
-                self.items.push(MapItem {
-                    glyph,
-                    attr: attr::IN_WORLD,
-                    pos,
-                    letter: 0,
-                });
-            }
-            for &(letter, glyph) in &self.inventory {
-                self.items.push(MapItem {
-                    glyph,
-                    attr: attr::IN_INVENTORY,
-                    pos: (0, 0),
-                    letter,
-                });
-            }
+            self.add_unmatched();
             // 5. The agent levitates while the condition bit is set (or a message says so).
             let agent = &mut self.items[0];
             if obs.levitating() || any_message(obs, &LEVITATION_MESSAGES) {

@@ -382,7 +382,7 @@ fn freeze_trial(
 fn find_task_object(obs: &NleObs) -> Option<((i32, i32), i16)> {
     for (y, row) in obs.glyphs.iter().enumerate() {
         for (x, &g) in row.iter().enumerate() {
-            if g == glyphs::FROST_HORN || glyphs::WANDS.index(g).is_some() {
+            if glyphs::TaskObject::of(g).is_some_and(glyphs::TaskObject::freezes) {
                 return Some(((x as i32, y as i32), g));
             }
         }

@@ -276,19 +276,13 @@ pub struct Scenario {
 
 /// The object kind a task-object glyph shows.
 fn kind_of_glyph(glyph: i16) -> Option<Kind> {
-    if glyphs::BOOTS.index(glyph).is_some() {
-        Some(Kind::LevitationBoots)
-    } else if glyphs::RINGS.index(glyph).is_some() {
-        Some(Kind::RingOfLevitation)
-    } else if glyphs::POTIONS.index(glyph).is_some() {
-        Some(Kind::PotionOfLevitation)
-    } else if glyphs::WANDS.index(glyph).is_some() {
-        Some(Kind::WandOfCold)
-    } else if glyph == glyphs::FROST_HORN {
-        Some(Kind::FrostHorn)
-    } else {
-        None
-    }
+    Some(match glyphs::TaskObject::of(glyph)? {
+        glyphs::TaskObject::Boots => Kind::LevitationBoots,
+        glyphs::TaskObject::Ring => Kind::RingOfLevitation,
+        glyphs::TaskObject::Potion => Kind::PotionOfLevitation,
+        glyphs::TaskObject::Wand => Kind::WandOfCold,
+        glyphs::TaskObject::Horn => Kind::FrostHorn,
+    })
 }
 
 /// The spawn of a [`Scenario`]; `None` when an object glyph is not a task object.

@@ -39,6 +39,21 @@ use super::glyphs;
 use super::obs::{BL_MASK_LEV, EndStatus, INV_SLOTS, NleInfo, NleObs, bl, write_nul_str};
 use super::task::Task;
 
+/// Messages of outcomes drawn from the random stream (a bolt, a potion's occupant, the boots'
+/// enchantment, charges): a lock-step replay of a real-game episode can only be compared up
+/// to the first step that shows one.
+pub const RANDOM_OUTCOMES: [&str; 9] = [
+    "dressing maneuver",
+    "bolt of cold",
+    "ghost",
+    "djinni",
+    "Ouch!",
+    "wrest",
+    "Nothing happens",
+    "glows and fades",
+    "You produce",
+];
+
 /// The name of the environment's random stream: `component_rng(seed, STREAM)`.
 pub const STREAM: &str = "minihack-lite";
 
