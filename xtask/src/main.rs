@@ -1,12 +1,19 @@
 //! The mead command line: `cargo xtask <command>`.
 //!
 //! Commands:
+//! - `experiment <config.toml> [--seeds 0,1,2] [--set key=value ...] [--resume | --restart]
+//!   [--out runs] [--jobs N]`: MEAD on a task, one process per seed, into
+//!   `runs/<name>/<seed>/`, then the learning curve across seeds.
 //! - `bench envs [--steps N] [--resets N] [--real-steps N] [--real-resets N] [--no-real]`:
 //!   steps/s and resets/s of every lite MiniHack task under a uniform random policy and under
 //!   the scripted expert, next to the real game (lite/real ratios) when `nle` and `minihack`
 //!   are importable.
 
 mod bench_envs;
+mod experiment;
+
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 use std::path::PathBuf;
 
@@ -15,6 +22,12 @@ use anyhow::{Result, bail};
 const USAGE: &str = "usage: cargo xtask <command>
 
 commands:
+  experiment <config.toml> [--seeds 0,1,2] [--set key=value ...] [--resume | --restart]
+             [--out runs] [--jobs N]
+      MEAD on a task: one process per seed into runs/<name>/<seed>/ (config.toml,
+      metrics.jsonl, timing.jsonl, episodes.csv, world_graph.dot), then
+      runs/<name>/learning_curve.svg. An existing run folder is refused unless --resume
+      (replay and continue) or --restart (delete and rerun). Logs: RUST_LOG=info.
   bench envs [--steps N] [--resets N] [--real-steps N] [--real-resets N] [--no-real]
       throughput of every lite MiniHack task (random policy, resets, expert), next to the
       real game when `nle` and `minihack` are importable (set MEAD_PYTHON to pick a Python)";
@@ -28,6 +41,13 @@ fn root() -> PathBuf {
 }
 
 fn main() -> Result<()> {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args
         .iter()
@@ -35,6 +55,8 @@ fn main() -> Result<()> {
         .collect::<Vec<_>>()
         .as_slice()
     {
+        ["experiment", ..] => experiment::run(&args[1..]),
+        ["__run-seed", ..] => experiment::run_one(&args[1..]),
         ["bench", "envs", ..] => {
             let options = bench_envs::Options::parse(&args[2..])?;
             bench_envs::run(&root(), &options)

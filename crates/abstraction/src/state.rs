@@ -63,7 +63,7 @@ impl AbstractState {
             .map(|(_, x)| *x)
     }
 
-    /// Δ(X, b) (paper Eq. 3): one copy of the behaviour's item replaced by the item with the
+    /// Δ(X, b) (paper Eq. 2): one copy of the behaviour's item replaced by the item with the
     /// new attribute. `None` when X does not hold the behaviour's item.
     pub fn apply(&self, behaviour: &Behaviour) -> Option<AbstractState> {
         let at = self.items.binary_search(&behaviour.item).ok()?;

@@ -1,0 +1,21 @@
+//! The agents' error type.
+
+use thiserror::Error;
+
+/// Why an agent stopped.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum AgentError {
+    /// The Ab-MDP (or its environment) failed.
+    #[error(transparent)]
+    AbMdp(#[from] mead_abstraction::AbMdpError),
+    /// A setting is out of range.
+    #[error("bad agent configuration: {0}")]
+    Config(String),
+    /// A state offered no behaviour at all.
+    #[error("no candidate behaviour in state {0}")]
+    NoCandidates(String),
+    /// The world model failed.
+    #[error("world model: {0}")]
+    Model(String),
+}

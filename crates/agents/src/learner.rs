@@ -1,0 +1,52 @@
+//! Learners: what turns the transition statistics into the success model the planners query.
+
+use mead_abstraction::{AbstractState, Identity, SuccessModel, TransitionStats};
+
+use crate::AgentError;
+
+/// What one fit reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitSummary {
+    /// Optimizer steps taken (0 for a count model).
+    pub steps: u64,
+    /// Weight resets after a local minimum.
+    pub resets: u32,
+    /// The model's accuracy on the data at the end of the fit: the fraction of (X, b) pairs
+    /// where (f > 0.5) equals (ρ > 0.5).
+    pub accuracy: f64,
+}
+
+/// A success model learned from transition statistics.
+pub trait Learner {
+    /// Fits the model to `stats` (paper Algorithm 1's inner loop for a parametric model).
+    /// `describe` names identities (for text-derived embeddings); `seed` seeds the fit.
+    fn fit(
+        &mut self,
+        stats: &TransitionStats,
+        describe: &dyn Fn(Identity) -> String,
+        seed: u64,
+    ) -> Result<FitSummary, AgentError>;
+
+    /// Makes the model ready to score `state` (e.g. extends a compiled table with identities
+    /// first seen after the last fit).
+    fn prepare(&mut self, state: &AbstractState, describe: &dyn Fn(Identity) -> String) {
+        let _ = (state, describe);
+    }
+
+    /// The current success model.
+    fn model(&self) -> &dyn SuccessModel;
+}
+
+/// The fraction of recorded (X, b) pairs on which `model` agrees with ρ about success.
+pub fn accuracy(model: &dyn SuccessModel, stats: &TransitionStats, epsilon: f64) -> f64 {
+    if stats.is_empty() {
+        return 1.0;
+    }
+    let mut agree = 0usize;
+    let mut probs = Vec::with_capacity(1);
+    for e in stats.entries() {
+        model.success_probs(&e.state, std::slice::from_ref(&e.behaviour), &mut probs);
+        agree += usize::from((probs[0] > 0.5) == (e.counts.rho(epsilon) > 0.5));
+    }
+    agree as f64 / stats.len() as f64
+}

@@ -1,0 +1,51 @@
+//! Agents over any Ab-MDP.
+//!
+//! [`MeadAgent`] is MEAD (paper §3, Algorithm 1): it collects frames exploring with
+//! count-based MCTS in its model's imagination ([`ExplorerKind::Mcts`]), records every
+//! abstract transition in [`TransitionStats`](mead_abstraction::TransitionStats), refits its
+//! success model through a [`Learner`], and evaluates by planning with Dijkstra to the task's
+//! goal on fresh episodes, replanning after every abstract step. The same agent with
+//! [`CountLearner`] is the non-parametric comparison (Zhang et al. 2018), and with
+//! [`ExplorerKind::Random`] the random-exploration ablation.
+//!
+//! The agent is generic over the environment, object map and behaviours, so it runs on any
+//! task a registry can build; evaluation success is always the environment's own reward.
+//!
+//! ```
+//! use mead_agents::{CountLearner, ExplorerKind, MeadAgent, MeadConfig};
+//! use mead_planners::{DijkstraConfig, MctsConfig};
+//!
+//! let task = mead_envs::lookup("minihack/levitate-potion")?;
+//! let config = MeadConfig {
+//!     total_frames: 500,
+//!     frames_per_round: 250,
+//!     eval_episodes: 2,
+//!     explorer: ExplorerKind::Mcts(MctsConfig::default()),
+//!     dijkstra: DijkstraConfig::default(),
+//! };
+//! let mut agent = MeadAgent::new(
+//!     task.make_abmdp(1, 8)?,
+//!     task.make_abmdp(2, 8)?,
+//!     CountLearner::new(1e-3),
+//!     config,
+//!     task.goal.clone(),
+//!     7,
+//! )?;
+//! while !agent.finished() {
+//!     let report = agent.run_round()?;
+//!     assert!(report.frames <= 500 + 8);
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod error;
+mod explorer;
+mod learner;
+mod learners;
+mod mead;
+
+pub use error::AgentError;
+pub use explorer::{Explorer, ExplorerKind};
+pub use learner::{FitSummary, Learner, accuracy};
+pub use learners::{AttentionLearner, CountLearner};
+pub use mead::{EvalEpisode, MeadAgent, MeadConfig, RoundReport};

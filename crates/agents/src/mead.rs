@@ -1,0 +1,315 @@
+//! The MEAD agent (paper §3 and Algorithm 1): collect frames exploring with MCTS, fit the
+//! success model, evaluate with Dijkstra to the task's goal, repeat.
+
+use std::collections::BTreeSet;
+
+use mead_abstraction::rng::{ComponentRng, below, component_rng};
+use mead_abstraction::{
+    AbMdp, AbstractState, Attribute, Behaviour, Behaviours, Env, Goal, Identity, ObjectMap,
+    TransitionStats,
+};
+use mead_planners::{DijkstraConfig, plan_to_goal};
+use rand_chacha::rand_core::Rng as _;
+use serde::{Deserialize, Serialize};
+
+use crate::AgentError;
+use crate::explorer::{Explorer, ExplorerKind};
+use crate::learner::{FitSummary, Learner};
+
+/// The agent's schedule and planners.
+#[derive(Clone, Debug)]
+pub struct MeadConfig {
+    /// Exploration frames in all (the x-axis of the paper's plots).
+    pub total_frames: u64,
+    /// Exploration frames collected between two fits (paper: 2500).
+    pub frames_per_round: u64,
+    /// Evaluation episodes after each fit.
+    pub eval_episodes: usize,
+    /// How to explore.
+    pub explorer: ExplorerKind,
+    /// Dijkstra's settings for evaluation.
+    pub dijkstra: DijkstraConfig,
+}
+
+/// One evaluation episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalEpisode {
+    /// The environment seed.
+    pub seed: u64,
+    /// The environment paid its reward at the end.
+    pub success: bool,
+    /// The sum of the environment's rewards.
+    pub ret: f64,
+    /// Primitive steps.
+    pub frames: u32,
+    /// Abstract steps (behaviours executed).
+    pub abstract_steps: u32,
+    /// Abstract steps where Dijkstra found no plan (a random candidate was taken).
+    pub unplanned_steps: u32,
+}
+
+/// What one round (collect, fit, evaluate) produced.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RoundReport {
+    /// The round, from 1.
+    pub round: u32,
+    /// Exploration frames so far.
+    pub frames: u64,
+    /// Evaluation frames so far (counted apart from exploration).
+    pub eval_frames: u64,
+    /// Mean evaluation success (the environment's reward).
+    pub eval_success: f64,
+    /// Mean evaluation return.
+    pub eval_return: f64,
+    /// The fitted model's accuracy on the data.
+    pub model_accuracy: f64,
+    /// Optimizer steps of the fit.
+    pub fit_steps: u64,
+    /// Weight resets during the fit.
+    pub fit_resets: u32,
+    /// Distinct valid transitions discovered: (identity, attribute, new attribute) seen to succeed.
+    pub unique_transitions: usize,
+    /// Distinct (X, b) pairs in the data.
+    pub pairs: usize,
+    /// Abstract transitions in the data (T).
+    pub transitions: u64,
+    /// Exploration episodes started so far.
+    pub explore_episodes: u64,
+    /// The evaluation episodes of this round.
+    pub episodes: Vec<EvalEpisode>,
+}
+
+/// The MEAD agent over any Ab-MDP, with any [`Learner`] and exploration strategy.
+pub struct MeadAgent<E, M, B, L> {
+    explore: AbMdp<E, M, B>,
+    eval: AbMdp<E, M, B>,
+    learner: L,
+    explorer: Explorer,
+    config: MeadConfig,
+    goal: Goal,
+    stats: TransitionStats,
+    discovered: BTreeSet<(Identity, Attribute, Attribute)>,
+    seed: u64,
+    explore_seeds: ComponentRng,
+    eval_seeds: ComponentRng,
+    fallback: ComponentRng,
+    explore_live: bool,
+    frames: u64,
+    eval_frames: u64,
+    explore_episodes: u64,
+    round: u32,
+}
+
+impl<E, M, B, L> MeadAgent<E, M, B, L>
+where
+    E: Env,
+    M: ObjectMap<E::Obs>,
+    B: Behaviours<E::Obs>,
+    L: Learner,
+{
+    /// An agent exploring in `explore` and evaluating in `eval` (two Ab-MDPs of the same task),
+    /// planning to `goal`. Every random stream derives from `seed`.
+    pub fn new(
+        explore: AbMdp<E, M, B>,
+        eval: AbMdp<E, M, B>,
+        learner: L,
+        config: MeadConfig,
+        goal: Goal,
+        seed: u64,
+    ) -> Result<Self, AgentError> {
+        if config.frames_per_round == 0 || config.total_frames == 0 {
+            return Err(AgentError::Config(
+                "total_frames and frames_per_round must be positive".into(),
+            ));
+        }
+        Ok(Self {
+            explorer: Explorer::new(&config.explorer, seed),
+            explore,
+            eval,
+            learner,
+            config,
+            goal,
+            stats: TransitionStats::new(),
+            discovered: BTreeSet::new(),
+            seed,
+            explore_seeds: component_rng(seed, "explore-episodes"),
+            eval_seeds: component_rng(seed, "eval-episodes"),
+            fallback: component_rng(seed, "eval-fallback"),
+            explore_live: false,
+            frames: 0,
+            eval_frames: 0,
+            explore_episodes: 0,
+            round: 0,
+        })
+    }
+
+    /// Exploration frames collected so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Whether the frame budget is spent.
+    pub fn finished(&self) -> bool {
+        self.frames >= self.config.total_frames
+    }
+
+    /// The transition statistics collected so far.
+    pub fn stats(&self) -> &TransitionStats {
+        &self.stats
+    }
+
+    /// The learner (and its current model).
+    pub fn learner(&self) -> &L {
+        &self.learner
+    }
+
+    /// The exploration Ab-MDP (its object map names identities and attributes).
+    pub fn explore_abmdp(&self) -> &AbMdp<E, M, B> {
+        &self.explore
+    }
+
+    /// The abstract state the evaluation episodes start from, for a fresh seed (used to draw
+    /// the learned world graph).
+    pub fn sample_start(&mut self) -> Result<AbstractState, AgentError> {
+        let seed = self.eval_seeds.next_u64();
+        Ok(self.eval.reset(seed)?.clone())
+    }
+
+    /// One round: collect `frames_per_round` frames, refit, evaluate.
+    pub fn run_round(&mut self) -> Result<RoundReport, AgentError> {
+        self.round += 1;
+        let budget = self
+            .config
+            .frames_per_round
+            .min(self.config.total_frames - self.frames.min(self.config.total_frames));
+        self.collect(budget)?;
+        let fit = self.fit()?;
+        let episodes = self.evaluate()?;
+        let n = episodes.len().max(1) as f64;
+        Ok(RoundReport {
+            round: self.round,
+            frames: self.frames,
+            eval_frames: self.eval_frames,
+            eval_success: episodes.iter().filter(|e| e.success).count() as f64 / n,
+            eval_return: episodes.iter().map(|e| e.ret).sum::<f64>() / n,
+            model_accuracy: fit.accuracy,
+            fit_steps: fit.steps,
+            fit_resets: fit.resets,
+            unique_transitions: self.discovered.len(),
+            pairs: self.stats.len(),
+            transitions: self.stats.transitions(),
+            explore_episodes: self.explore_episodes,
+            episodes,
+        })
+    }
+
+    fn describe(map: &M) -> impl Fn(Identity) -> String + '_ {
+        move |id| map.describe(id)
+    }
+
+    /// Explores until `budget` more frames are collected (finishing the abstract step that
+    /// crosses it).
+    fn collect(&mut self, budget: u64) -> Result<(), AgentError> {
+        let target = self.frames + budget;
+        while self.frames < target {
+            if !self.explore_live {
+                let seed = self.explore_seeds.next_u64();
+                self.explore.reset(seed)?;
+                self.explore_live = true;
+                self.explore_episodes += 1;
+            }
+            let state = self.explore.state().clone();
+            {
+                let map = self.explore.map();
+                self.learner.prepare(&state, &Self::describe(map));
+            }
+            let behaviours = self.explore.behaviours();
+            let candidates = |x: &AbstractState| behaviours.candidates(x);
+            let Some(b) =
+                self.explorer
+                    .choose(self.learner.model(), &candidates, &self.stats, &state)
+            else {
+                return Err(AgentError::NoCandidates(state.to_string()));
+            };
+            let out = self.explore.step(&b)?;
+            self.stats.record(&state, &b, out.success);
+            if out.success {
+                self.discovered
+                    .insert((b.item.identity, b.item.attribute, b.to));
+            }
+            self.frames += u64::from(out.frames);
+            if out.done() {
+                self.explore_live = false;
+            }
+        }
+        Ok(())
+    }
+
+    fn fit(&mut self) -> Result<FitSummary, AgentError> {
+        let map = self.explore.map();
+        let seed = self.seed ^ (u64::from(self.round) << 32);
+        self.learner.fit(&self.stats, &Self::describe(map), seed)
+    }
+
+    /// Evaluation: fresh episodes, Dijkstra to the goal after every abstract step.
+    fn evaluate(&mut self) -> Result<Vec<EvalEpisode>, AgentError> {
+        let mut episodes = Vec::with_capacity(self.config.eval_episodes);
+        for _ in 0..self.config.eval_episodes {
+            let seed = self.eval_seeds.next_u64();
+            let mut state = self.eval.reset(seed)?.clone();
+            let mut ep = EvalEpisode {
+                seed,
+                success: false,
+                ret: 0.0,
+                frames: 0,
+                abstract_steps: 0,
+                unplanned_steps: 0,
+            };
+            loop {
+                let b = self.plan_step(&state, &mut ep.unplanned_steps)?;
+                let out = self.eval.step(&b)?;
+                ep.ret += out.reward;
+                ep.frames += out.frames;
+                ep.abstract_steps += 1;
+                state = out.next;
+                if out.terminated || out.truncated {
+                    ep.success = out.reward > 0.5;
+                    break;
+                }
+            }
+            self.eval_frames += u64::from(ep.frames);
+            episodes.push(ep);
+        }
+        Ok(episodes)
+    }
+
+    /// The first behaviour of Dijkstra's best plan to the goal, or a random candidate.
+    fn plan_step(
+        &mut self,
+        state: &AbstractState,
+        unplanned: &mut u32,
+    ) -> Result<Behaviour, AgentError> {
+        {
+            let map = self.eval.map();
+            self.learner.prepare(state, &Self::describe(map));
+        }
+        let behaviours = self.eval.behaviours();
+        let candidates = |x: &AbstractState| behaviours.candidates(x);
+        let plan = plan_to_goal(
+            &self.learner.model(),
+            &candidates,
+            state,
+            &self.goal,
+            &self.config.dijkstra,
+        );
+        if let Some(b) = plan.and_then(|p| p.behaviours.first().copied()) {
+            return Ok(b);
+        }
+        *unplanned += 1;
+        let all = behaviours.candidates(state);
+        if all.is_empty() {
+            return Err(AgentError::NoCandidates(state.to_string()));
+        }
+        Ok(all[below(&mut self.fallback, all.len() as u32) as usize])
+    }
+}

@@ -1,0 +1,431 @@
+//! Experiment configs: the defaults file, an experiment file over it, `--set` overrides over
+//! both; unknown keys and bad values are refused with the key named, before any work starts.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use toml::Value;
+
+use crate::ExperimentError;
+
+/// The defaults, every field documented: `configs/defaults.toml`, built into the binary.
+pub const DEFAULTS: &str = include_str!("../../../configs/defaults.toml");
+
+/// A resolved experiment config.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// The run's name (results in `runs/<name>/<seed>/`).
+    pub name: String,
+    /// The task id.
+    pub task: String,
+    /// The seeds.
+    pub seeds: Vec<u64>,
+    /// The agent's schedule and components.
+    pub agent: AgentSection,
+    /// MCTS exploration.
+    pub mcts: MctsSection,
+    /// Dijkstra evaluation.
+    pub dijkstra: DijkstraSection,
+    /// The attention model.
+    pub model: ModelSection,
+    /// The count model.
+    pub count: CountSection,
+    /// What is written besides the metrics.
+    pub output: OutputSection,
+}
+
+/// `[agent]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentSection {
+    /// Exploration frames in all.
+    pub total_frames: u64,
+    /// Frames between two fits.
+    pub frames_per_round: u64,
+    /// Evaluation episodes per round.
+    pub eval_episodes: usize,
+    /// The max-k Ab-MDP's k.
+    pub k: u32,
+    /// "attention" or "count".
+    pub model: ModelKind,
+    /// "mcts" or "random".
+    pub explorer: ExplorerChoice,
+}
+
+/// The success model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// The discriminative attention model.
+    Attention,
+    /// The non-parametric count model.
+    Count,
+}
+
+/// The exploration strategy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExplorerChoice {
+    /// Count-based MCTS.
+    Mcts,
+    /// Uniformly random behaviours.
+    Random,
+}
+
+/// `[mcts]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MctsSection {
+    /// Simulations per decision.
+    pub simulations: usize,
+    /// Search depth.
+    pub depth: usize,
+    /// Valid-edge threshold.
+    pub valid_edge: f64,
+    /// Random-behaviour probability.
+    pub random_behaviour: f64,
+    /// ε of the intrinsic reward.
+    pub epsilon: f64,
+    /// UCT constant.
+    pub exploration: f64,
+}
+
+/// `[dijkstra]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DijkstraSection {
+    /// The probability cut-off.
+    pub min_prob: f64,
+    /// Expansions per plan.
+    pub max_expansions: usize,
+}
+
+/// `[model]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSection {
+    /// MLP hidden width.
+    pub hidden: usize,
+    /// Key/query/value width.
+    pub key_dim: usize,
+    /// Adam's learning rate.
+    pub learning_rate: f64,
+    /// Adam's epsilon.
+    pub adam_eps: f64,
+    /// Batch size at most.
+    pub max_batch: usize,
+    /// Steps per fit at least.
+    pub min_steps: u64,
+    /// Steps per fit at most.
+    pub max_steps: u64,
+    /// Target running accuracy.
+    pub target_accuracy: f64,
+    /// "text" or "random".
+    pub identity: IdentityChoice,
+    /// Identity embedding width.
+    pub identity_dim: usize,
+    /// ε of the soft targets.
+    pub rho_epsilon: f64,
+}
+
+/// How identities are embedded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IdentityChoice {
+    /// Frozen, text-derived.
+    Text,
+    /// Random and trainable.
+    Random,
+}
+
+/// `[count]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CountSection {
+    /// ε of ρ.
+    pub rho_epsilon: f64,
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// World-graph edge threshold.
+    pub graph_threshold: f64,
+    /// World-graph size limit.
+    pub graph_max_nodes: usize,
+}
+
+/// Overlays `top` on `base`, table by table; a key of `top` that `base` lacks is an error
+/// naming its path.
+fn overlay(base: &mut Value, top: Value, path: &str, source: &str) -> Result<(), ExperimentError> {
+    match (base, top) {
+        (Value::Table(base), Value::Table(top)) => {
+            for (key, value) in top {
+                let key_path = if path.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{path}.{key}")
+                };
+                match base.get_mut(&key) {
+                    Some(slot) => overlay(slot, value, &key_path, source)?,
+                    None => {
+                        return Err(ExperimentError::Config(format!(
+                            "{source}: unknown key `{key_path}` (see configs/defaults.toml for every key)"
+                        )));
+                    }
+                }
+            }
+            Ok(())
+        }
+        (slot, value) => {
+            if std::mem::discriminant(slot) != std::mem::discriminant(&value)
+                && !matches!((&*slot, &value), (Value::Float(_), Value::Integer(_)))
+            {
+                return Err(ExperimentError::Config(format!(
+                    "{source}: `{path}` must be {}, not {}",
+                    slot.type_str(),
+                    value.type_str()
+                )));
+            }
+            *slot = match (&*slot, value) {
+                (Value::Float(_), Value::Integer(i)) => Value::Float(i as f64),
+                (_, v) => v,
+            };
+            Ok(())
+        }
+    }
+}
+
+/// Parses one `--set key=value` (the value in TOML syntax; bare words are strings).
+fn parse_set(set: &str) -> Result<Value, ExperimentError> {
+    let (key, raw) = set.split_once('=').ok_or_else(|| {
+        ExperimentError::Config(format!(
+            "--set {set:?}: expected key=value, e.g. agent.k=16"
+        ))
+    })?;
+    let key = key.trim();
+    let value: Value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(t) => t["v"].clone(),
+        Err(_) => Value::String(raw.trim().to_owned()),
+    };
+    let mut out = value;
+    for part in key.split('.').rev() {
+        if part.is_empty() {
+            return Err(ExperimentError::Config(format!(
+                "--set {set:?}: empty key part"
+            )));
+        }
+        let mut t = toml::Table::new();
+        t.insert(part.to_owned(), out);
+        out = Value::Table(t);
+    }
+    Ok(out)
+}
+
+impl ExperimentConfig {
+    /// The defaults, the experiment file at `path`, then the `--set` overrides.
+    pub fn load(path: &Path, sets: &[String]) -> Result<Self, ExperimentError> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            ExperimentError::Config(format!("cannot read config {}: {e}", path.display()))
+        })?;
+        Self::from_str_with(&text, &path.display().to_string(), sets)
+    }
+
+    /// The defaults, an experiment config given as text (named `source` in errors), then the
+    /// `--set` overrides.
+    pub fn from_str_with(
+        text: &str,
+        source: &str,
+        sets: &[String],
+    ) -> Result<Self, ExperimentError> {
+        let mut merged: Value = toml::from_str::<toml::Table>(DEFAULTS)
+            .map(Value::Table)
+            .map_err(|e| ExperimentError::Config(format!("configs/defaults.toml: {e}")))?;
+        let file: toml::Table =
+            toml::from_str(text).map_err(|e| ExperimentError::Config(format!("{source}: {e}")))?;
+        overlay(&mut merged, Value::Table(file), "", source)?;
+        for set in sets {
+            overlay(&mut merged, parse_set(set)?, "", &format!("--set {set}"))?;
+        }
+        let config: ExperimentConfig = merged
+            .try_into()
+            .map_err(|e| ExperimentError::Config(format!("{source}: {e}")))?;
+        config.validate(source)?;
+        Ok(config)
+    }
+
+    /// Checks every value's range.
+    pub fn validate(&self, source: &str) -> Result<(), ExperimentError> {
+        let bad =
+            |key: &str, why: &str| Err(ExperimentError::Config(format!("{source}: `{key}` {why}")));
+        let prob = |x: f64| (0.0..=1.0).contains(&x);
+        if self.name.trim().is_empty()
+            || self.name.contains(['/', '\\'])
+            || self.name.starts_with('.')
+        {
+            return bad("name", "must be a non-empty folder name (no slashes)");
+        }
+        if mead_envs::lookup(&self.task).is_err() {
+            let known: Vec<String> = mead_envs::tasks().into_iter().map(|t| t.id).collect();
+            return bad(
+                "task",
+                &format!("{:?} is not a task; known: {}", self.task, known.join(", ")),
+            );
+        }
+        if self.seeds.is_empty() {
+            return bad("seeds", "must name at least one seed");
+        }
+        let mut sorted = self.seeds.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        if sorted.len() != self.seeds.len() {
+            return bad("seeds", "must not repeat a seed");
+        }
+        let a = &self.agent;
+        if a.total_frames == 0 {
+            return bad("agent.total_frames", "must be positive");
+        }
+        if a.frames_per_round == 0 {
+            return bad("agent.frames_per_round", "must be positive");
+        }
+        if a.k == 0 {
+            return bad("agent.k", "must be at least 1");
+        }
+        let m = &self.mcts;
+        if m.simulations == 0 {
+            return bad("mcts.simulations", "must be positive");
+        }
+        if m.depth == 0 {
+            return bad("mcts.depth", "must be positive");
+        }
+        for (key, v) in [
+            ("mcts.valid_edge", m.valid_edge),
+            ("mcts.random_behaviour", m.random_behaviour),
+            ("dijkstra.min_prob", self.dijkstra.min_prob),
+            ("model.target_accuracy", self.model.target_accuracy),
+            ("output.graph_threshold", self.output.graph_threshold),
+        ] {
+            if !prob(v) {
+                return bad(key, "must be in [0, 1]");
+            }
+        }
+        for (key, v) in [
+            ("mcts.epsilon", m.epsilon),
+            ("model.learning_rate", self.model.learning_rate),
+            ("model.adam_eps", self.model.adam_eps),
+            ("model.rho_epsilon", self.model.rho_epsilon),
+            ("count.rho_epsilon", self.count.rho_epsilon),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return bad(key, "must be a positive number");
+            }
+        }
+        if !(m.exploration >= 0.0 && m.exploration.is_finite()) {
+            return bad("mcts.exploration", "must be a non-negative number");
+        }
+        let md = &self.model;
+        for (key, v) in [
+            ("model.hidden", md.hidden),
+            ("model.key_dim", md.key_dim),
+            ("model.max_batch", md.max_batch),
+            ("model.identity_dim", md.identity_dim),
+            ("dijkstra.max_expansions", self.dijkstra.max_expansions),
+            ("output.graph_max_nodes", self.output.graph_max_nodes),
+        ] {
+            if v == 0 {
+                return bad(key, "must be positive");
+            }
+        }
+        if md.max_steps < md.min_steps {
+            return bad("model.max_steps", "must be at least model.min_steps");
+        }
+        Ok(())
+    }
+
+    /// The resolved config as TOML (saved next to the results).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a config serializes")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(text: &str, sets: &[&str]) -> Result<ExperimentConfig, ExperimentError> {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        ExperimentConfig::from_str_with(text, "test.toml", &sets)
+    }
+
+    const MINIMAL: &str = "name = \"fw\"\ntask = \"minihack/freeze-wand\"\n";
+
+    #[test]
+    fn the_defaults_are_the_papers_values() {
+        let c = load(MINIMAL, &[]).unwrap();
+        assert_eq!(
+            (c.agent.frames_per_round, c.agent.k, c.agent.eval_episodes),
+            (2500, 8, 100)
+        );
+        assert_eq!((c.mcts.simulations, c.mcts.depth), (16, 4));
+        assert_eq!((c.mcts.valid_edge, c.mcts.random_behaviour), (0.5, 0.2));
+        assert_eq!((c.dijkstra.min_prob, c.dijkstra.max_expansions), (0.1, 100));
+        assert_eq!(
+            (c.model.learning_rate, c.model.adam_eps, c.model.max_batch),
+            (1e-4, 1e-8, 2048)
+        );
+        assert_eq!(c.model.min_steps, 2500);
+    }
+
+    #[test]
+    fn overrides_apply_in_order() {
+        let c = load(
+            &format!("{MINIMAL}[agent]\nk = 16\n"),
+            &["agent.k=4", "model.identity=random"],
+        )
+        .unwrap();
+        assert_eq!(c.agent.k, 4);
+        assert_eq!(c.model.identity, IdentityChoice::Random);
+        let c = load(MINIMAL, &["mcts.exploration=2"]).unwrap();
+        assert_eq!(c.mcts.exploration, 2.0);
+    }
+
+    #[test]
+    fn unknown_keys_are_refused_with_their_path() {
+        let err = load(&format!("{MINIMAL}[agent]\nframes = 5\n"), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("`agent.frames`"), "{err}");
+        let err = load(MINIMAL, &["mcts.sims=3"]).unwrap_err().to_string();
+        assert!(err.contains("`mcts.sims`"), "{err}");
+    }
+
+    #[test]
+    fn bad_values_are_refused_with_their_key() {
+        let cases = [
+            ("agent.k=0", "`agent.k`"),
+            ("mcts.valid_edge=1.5", "`mcts.valid_edge`"),
+            ("agent.model=\"transformer\"", "agent"),
+            ("agent.total_frames=\"many\"", "`agent.total_frames`"),
+            ("task=\"minihack/nope\"", "`task`"),
+            ("seeds=[1, 1]", "`seeds`"),
+            ("model.max_steps=10", "`model.max_steps`"),
+        ];
+        for (set, key) in cases {
+            let err = load(MINIMAL, &[set]).unwrap_err().to_string();
+            assert!(err.contains(key), "{set}: {err}");
+        }
+        let err = load("task = \"minihack/freeze-wand\"\n", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("`name`"), "{err}");
+    }
+
+    #[test]
+    fn the_resolved_config_round_trips() {
+        let c = load(MINIMAL, &["agent.total_frames=1000"]).unwrap();
+        let again = ExperimentConfig::from_str_with(&c.to_toml(), "resolved", &[]).unwrap();
+        assert_eq!(c, again);
+    }
+}

@@ -1,0 +1,297 @@
+//! Running one seed of an experiment into its run folder, and all seeds with their learning
+//! curve.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use mead_abstraction::rng::component_rng;
+use mead_abstraction::{AbstractState, Behaviours, ObjectMap};
+use mead_agents::{
+    AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig, RoundReport,
+};
+use mead_planners::{DijkstraConfig, MctsConfig, extract_world_graph};
+use rand_chacha::rand_core::Rng as _;
+use serde::{Deserialize, Serialize};
+
+use crate::ExperimentError;
+use crate::config::{ExperimentConfig, ExplorerChoice, ModelKind};
+use crate::folder::{Existing, GRAPH_FILE, METRICS_FILE, RunFolder};
+use crate::plot::{Curve, learning_curve_svg};
+
+/// The learning-curve file of an experiment, across its seeds.
+pub const CURVE_FILE: &str = "learning_curve.svg";
+
+/// Where and how to run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// The root of the run folders (`runs/`).
+    pub out: PathBuf,
+    /// What to do with a run folder that exists.
+    pub existing: Existing,
+    /// Print a progress line per round to stderr.
+    pub progress: bool,
+}
+
+/// The deterministic part of a round: one line of `metrics.jsonl`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MetricsLine {
+    /// The round, from 1.
+    pub round: u32,
+    /// Exploration frames so far.
+    pub frames: u64,
+    /// Evaluation frames so far.
+    pub eval_frames: u64,
+    /// Mean evaluation success.
+    pub eval_success: f64,
+    /// Mean evaluation return.
+    pub eval_return: f64,
+    /// The model's accuracy on the data after the fit.
+    pub model_accuracy: f64,
+    /// Optimizer steps of the fit.
+    pub fit_steps: u64,
+    /// Weight resets during the fit.
+    pub fit_resets: u32,
+    /// Distinct valid (identity, attribute, new attribute) transitions discovered.
+    pub unique_transitions: usize,
+    /// Distinct (X, b) pairs in the data.
+    pub pairs: usize,
+    /// Abstract transitions in the data.
+    pub transitions: u64,
+    /// Exploration episodes started.
+    pub explore_episodes: u64,
+}
+
+impl From<&RoundReport> for MetricsLine {
+    fn from(r: &RoundReport) -> Self {
+        Self {
+            round: r.round,
+            frames: r.frames,
+            eval_frames: r.eval_frames,
+            eval_success: r.eval_success,
+            eval_return: r.eval_return,
+            model_accuracy: r.model_accuracy,
+            fit_steps: r.fit_steps,
+            fit_resets: r.fit_resets,
+            unique_transitions: r.unique_transitions,
+            pairs: r.pairs,
+            transitions: r.transitions,
+            explore_episodes: r.explore_episodes,
+        }
+    }
+}
+
+/// The agent settings of a config.
+pub fn mead_config(config: &ExperimentConfig) -> MeadConfig {
+    let m = &config.mcts;
+    MeadConfig {
+        total_frames: config.agent.total_frames,
+        frames_per_round: config.agent.frames_per_round,
+        eval_episodes: config.agent.eval_episodes,
+        explorer: match config.agent.explorer {
+            ExplorerChoice::Mcts => ExplorerKind::Mcts(MctsConfig {
+                simulations: m.simulations,
+                depth: m.depth,
+                valid_edge: m.valid_edge,
+                random_behaviour: m.random_behaviour,
+                epsilon: m.epsilon,
+                exploration: m.exploration,
+            }),
+            ExplorerChoice::Random => ExplorerKind::Random,
+        },
+        dijkstra: DijkstraConfig {
+            min_prob: config.dijkstra.min_prob,
+            max_expansions: config.dijkstra.max_expansions,
+        },
+    }
+}
+
+/// The learner of a config.
+pub fn learner(
+    config: &ExperimentConfig,
+    num_attributes: usize,
+    seed: u64,
+) -> Result<Box<dyn Learner>, ExperimentError> {
+    Ok(match config.agent.model {
+        ModelKind::Count => Box::new(CountLearner::new(config.count.rho_epsilon)),
+        ModelKind::Attention => Box::new(
+            AttentionLearner::new(
+                crate::model::attention_config(&config.model),
+                num_attributes,
+                seed,
+            )
+            .map_err(|e| ExperimentError::Agent(e.to_string()))?,
+        ),
+    })
+}
+
+/// Runs one seed; a resumed run replays its written rounds and checks they come out the same.
+pub fn run_seed(
+    config: &ExperimentConfig,
+    seed: u64,
+    opts: &RunOptions,
+) -> Result<(), ExperimentError> {
+    let dir = opts.out.join(&config.name).join(seed.to_string());
+    let mut folder = RunFolder::open(&dir, &config.to_toml(), opts.existing)?;
+    let spec =
+        mead_envs::lookup(&config.task).map_err(|e| ExperimentError::Config(e.to_string()))?;
+    let mut seeds = component_rng(seed, "behaviour-seeds");
+    let explore = spec
+        .make_abmdp(seeds.next_u64(), config.agent.k)
+        .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+    let eval = spec
+        .make_abmdp(seeds.next_u64(), config.agent.k)
+        .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+    let num_attributes = explore.map().attributes().len();
+    let learner = learner(config, num_attributes, seed)?;
+    let mut agent = MeadAgent::new(
+        explore,
+        eval,
+        learner,
+        mead_config(config),
+        spec.goal.clone(),
+        seed,
+    )
+    .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+    let rounds = config
+        .agent
+        .total_frames
+        .div_ceil(config.agent.frames_per_round);
+    let started = Instant::now();
+    let written = folder.written.clone();
+    while !agent.finished() {
+        let round_start = Instant::now();
+        let report = agent
+            .run_round()
+            .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+        let line = serde_json::to_string(&MetricsLine::from(&report)).expect("metrics serialize");
+        let r = report.round as usize;
+        if let Some(old) = written.get(r - 1) {
+            if *old != line {
+                return Err(ExperimentError::Resume(format!(
+                    "{}: round {r} came out differently on resume:\n  written: {old}\n  now:     {line}",
+                    dir.display()
+                )));
+            }
+        } else {
+            let timing = format!(
+                "{{\"round\":{},\"round_seconds\":{:.3},\"wall_seconds\":{:.3}}}",
+                report.round,
+                round_start.elapsed().as_secs_f64(),
+                started.elapsed().as_secs_f64()
+            );
+            let mut rows = String::new();
+            for (i, e) in report.episodes.iter().enumerate() {
+                rows.push_str(&format!(
+                    "{},{},{},{},{},{},{},{},{}\n",
+                    report.round,
+                    report.frames,
+                    i,
+                    e.seed,
+                    e.success,
+                    e.ret,
+                    e.frames,
+                    e.abstract_steps,
+                    e.unplanned_steps
+                ));
+            }
+            folder.append_round(&line, &timing, &rows)?;
+        }
+        if opts.progress {
+            eprintln!(
+                "[{} seed {seed}] {} round {}/{rounds} frames {}/{} success {:.2} accuracy {:.3} fit {} steps, {:.1}s",
+                config.name,
+                bar(report.frames, config.agent.total_frames),
+                report.round,
+                report.frames,
+                config.agent.total_frames,
+                report.eval_success,
+                report.model_accuracy,
+                report.fit_steps,
+                round_start.elapsed().as_secs_f64()
+            );
+        }
+        tracing::info!(name = %config.name, seed, round = report.round, frames = report.frames, success = report.eval_success, "round done");
+    }
+    let start: AbstractState = agent
+        .sample_start()
+        .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+    let abmdp = agent.explore_abmdp();
+    let behaviours = abmdp.behaviours();
+    let candidates = |x: &AbstractState| behaviours.candidates(x);
+    let graph = extract_world_graph(
+        &agent.learner().model(),
+        &candidates,
+        &start,
+        config.output.graph_threshold,
+        config.output.graph_max_nodes,
+    );
+    let map = abmdp.map();
+    folder.write(
+        GRAPH_FILE,
+        &graph.to_dot(|id| map.describe(id), map.attributes()),
+    )?;
+    folder.finish()?;
+    Ok(())
+}
+
+fn bar(done: u64, total: u64) -> String {
+    let filled = ((done as f64 / total.max(1) as f64) * 20.0).round() as usize;
+    format!(
+        "[{}{}]",
+        "#".repeat(filled.min(20)),
+        "-".repeat(20 - filled.min(20))
+    )
+}
+
+/// The (frames, success) curve of a finished or partial seed, from its metrics file.
+pub fn read_curve(dir: &Path) -> Result<Curve, ExperimentError> {
+    let path = dir.join(METRICS_FILE);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let m: MetricsLine = serde_json::from_str(l)
+                .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
+            Ok((m.frames as f64, m.eval_success))
+        })
+        .collect()
+}
+
+/// Writes `runs/<name>/learning_curve.svg` from the seeds that have metrics.
+pub fn write_learning_curve(
+    config: &ExperimentConfig,
+    out: &Path,
+) -> Result<PathBuf, ExperimentError> {
+    let root = out.join(&config.name);
+    let mut curves = Vec::new();
+    let mut seeds = Vec::new();
+    for &seed in &config.seeds {
+        let dir = root.join(seed.to_string());
+        if dir.join(METRICS_FILE).exists() {
+            curves.push(read_curve(&dir)?);
+            seeds.push(seed);
+        }
+    }
+    let svg = learning_curve_svg(
+        &format!("{} ({})", config.name, config.task),
+        &seeds,
+        &curves,
+    );
+    let path = root.join(CURVE_FILE);
+    std::fs::write(&path, svg)
+        .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
+    Ok(path)
+}
+
+/// Runs every seed in this process, then writes the learning curve. (The command line runs
+/// each seed in a process of its own, because burn's random seed is per process.)
+pub fn run_experiment(
+    config: &ExperimentConfig,
+    opts: &RunOptions,
+) -> Result<PathBuf, ExperimentError> {
+    for &seed in &config.seeds {
+        run_seed(config, seed, opts)?;
+    }
+    write_learning_curve(config, &opts.out)
+}

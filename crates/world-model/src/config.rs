@@ -1,0 +1,236 @@
+//! The attention model's hyper-parameters, with the paper's values as defaults.
+
+use mead_abstraction::DEFAULT_RHO_EPSILON;
+use mead_abstraction::embedding::PAPER_DIM;
+use serde::{Deserialize, Serialize};
+
+use crate::WorldModelError;
+
+/// Where an identity's input vector comes from (paper App. "GloVe Semantic Embedding").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IdentityEmbeddingKind {
+    /// The default: the embedding of the identity's text description
+    /// ([`IdentityEmbedder`](mead_abstraction::IdentityEmbedder)), kept frozen during training.
+    #[default]
+    FrozenText,
+    /// The ablation: an embedding matrix initialised from N(0, 1) at every weight reset and
+    /// trained by gradient descent with the rest of the model.
+    TrainableRandom,
+}
+
+/// Hyper-parameters of the discriminative attention model and of its fitting loop.
+///
+/// `Default` gives the paper's values (App. "Model Architecture", "Model Fitting" and the
+/// hyper-parameter table); the fields the paper does not state are marked as ours. A config
+/// read from TOML or JSON refuses unknown keys, and [`validate`](Self::validate) names the
+/// first out-of-range field.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AttentionConfig {
+    /// Width d_iden of an identity embedding; the attribute one-hot is repeated to the same
+    /// width, so an item vector has `2 * identity_dim` components (paper: 300, i.e. 600).
+    pub identity_dim: usize,
+    /// Frozen text-derived identity embeddings (paper default) or trainable N(0, 1) ones.
+    pub identity_embedding: IdentityEmbeddingKind,
+    /// Width of both layers of the shared ReLU MLP, d_emb (paper: 128).
+    pub d_hidden: usize,
+    /// Width d_k of the keys, queries and values (paper: 256).
+    pub d_k: usize,
+    /// Adam learning rate (paper: 1e-4).
+    pub learning_rate: f64,
+    /// Adam (β₁, β₂) (paper: (0.9, 0.999)).
+    pub adam_betas: (f32, f32),
+    /// Adam ε (paper: 1e-8; burn's own default is 1e-5).
+    pub adam_eps: f32,
+    /// Largest number of unique (X, b) pairs per optimizer step; all pairs are used when
+    /// there are fewer (paper: 2048).
+    pub max_batch: usize,
+    /// Smoothing ε of the target ρ(X, b) (paper: 1e-3).
+    pub rho_epsilon: f64,
+    /// Fewest optimizer steps per fit, counted over all resets of the fit (paper: 2500).
+    pub min_steps: usize,
+    /// Most optimizer steps per fit, counted over all resets of the fit; the fit stops here
+    /// even if the target accuracy was not reached (ours: 20000, eight times `min_steps`).
+    pub max_steps: usize,
+    /// Running accuracy that ends a fit once `min_steps` are done (paper: 0.95).
+    pub target_accuracy: f64,
+    /// Running accuracy a ← s·a + (1 − s)·(batch accuracy), restarted at every reset from the
+    /// first batch's accuracy; this field is s (ours: 0.99, a horizon of about 100 steps).
+    pub accuracy_smoothing: f64,
+    /// The local-minimum test smooths the per-step change of the running accuracy,
+    /// d ← s·d + (1 − s)·Δa (bias-corrected); this field is s (ours: 0.999, about 1000 steps).
+    pub plateau_smoothing: f64,
+    /// Steps after a reset before a local minimum may be declared (ours: 1000).
+    pub plateau_patience: usize,
+    /// A local minimum is |d| < tolerance while the running accuracy is below target: the
+    /// accuracy moves by less than this per step (ours: 1e-6, i.e. 0.1 % per 1000 steps).
+    pub plateau_tolerance: f64,
+}
+
+impl Default for AttentionConfig {
+    fn default() -> Self {
+        Self {
+            identity_dim: PAPER_DIM,
+            identity_embedding: IdentityEmbeddingKind::FrozenText,
+            d_hidden: 128,
+            d_k: 256,
+            learning_rate: 1e-4,
+            adam_betas: (0.9, 0.999),
+            adam_eps: 1e-8,
+            max_batch: 2048,
+            rho_epsilon: DEFAULT_RHO_EPSILON,
+            min_steps: 2500,
+            max_steps: 20_000,
+            target_accuracy: 0.95,
+            accuracy_smoothing: 0.99,
+            plateau_smoothing: 0.999,
+            plateau_patience: 1000,
+            plateau_tolerance: 1e-6,
+        }
+    }
+}
+
+impl AttentionConfig {
+    /// The width of one item (or behaviour) input vector: identity plus attribute block.
+    pub fn d_in(&self) -> usize {
+        2 * self.identity_dim
+    }
+
+    /// Checks every field's range; the error names the first offending field.
+    pub fn validate(&self) -> Result<(), WorldModelError> {
+        fn bad(field: &'static str, reason: impl Into<String>) -> WorldModelError {
+            WorldModelError::InvalidConfig {
+                field,
+                reason: reason.into(),
+            }
+        }
+        let positive = [
+            ("identity_dim", self.identity_dim),
+            ("d_hidden", self.d_hidden),
+            ("d_k", self.d_k),
+            ("max_batch", self.max_batch),
+            ("max_steps", self.max_steps),
+        ];
+        for (field, value) in positive {
+            if value == 0 {
+                return Err(bad(field, "must be positive"));
+            }
+        }
+        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
+            return Err(bad(
+                "learning_rate",
+                format!("must be a positive number, got {}", self.learning_rate),
+            ));
+        }
+        let (b1, b2) = self.adam_betas;
+        if !((0.0..1.0).contains(&b1) && (0.0..1.0).contains(&b2)) {
+            return Err(bad(
+                "adam_betas",
+                format!("must both lie in [0, 1), got ({b1}, {b2})"),
+            ));
+        }
+        if !(self.adam_eps.is_finite() && self.adam_eps > 0.0) {
+            return Err(bad(
+                "adam_eps",
+                format!("must be a positive number, got {}", self.adam_eps),
+            ));
+        }
+        if !(self.rho_epsilon.is_finite() && self.rho_epsilon > 0.0) {
+            return Err(bad(
+                "rho_epsilon",
+                format!("must be a positive number, got {}", self.rho_epsilon),
+            ));
+        }
+        if self.min_steps > self.max_steps {
+            return Err(bad(
+                "min_steps",
+                format!(
+                    "({}) must not exceed max_steps ({})",
+                    self.min_steps, self.max_steps
+                ),
+            ));
+        }
+        if !(self.target_accuracy > 0.0 && self.target_accuracy <= 1.0) {
+            return Err(bad(
+                "target_accuracy",
+                format!("must lie in (0, 1], got {}", self.target_accuracy),
+            ));
+        }
+        for (field, s) in [
+            ("accuracy_smoothing", self.accuracy_smoothing),
+            ("plateau_smoothing", self.plateau_smoothing),
+        ] {
+            if !(0.0..1.0).contains(&s) {
+                return Err(bad(field, format!("must lie in [0, 1), got {s}")));
+            }
+        }
+        if !(self.plateau_tolerance.is_finite() && self.plateau_tolerance >= 0.0) {
+            return Err(bad(
+                "plateau_tolerance",
+                format!(
+                    "must be a non-negative number, got {}",
+                    self.plateau_tolerance
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_is_the_paper_and_is_valid() {
+        let c = AttentionConfig::default();
+        assert_eq!(
+            (c.identity_dim, c.d_in(), c.d_hidden, c.d_k),
+            (300, 600, 128, 256)
+        );
+        assert_eq!(
+            (c.learning_rate, c.adam_betas, c.adam_eps),
+            (1e-4, (0.9, 0.999), 1e-8)
+        );
+        assert_eq!(
+            (c.max_batch, c.min_steps, c.target_accuracy),
+            (2048, 2500, 0.95)
+        );
+        assert_eq!(c.identity_embedding, IdentityEmbeddingKind::FrozenText);
+        c.validate().unwrap();
+    }
+
+    #[test]
+    fn an_out_of_range_field_is_named() {
+        let c = AttentionConfig {
+            min_steps: 10,
+            max_steps: 5,
+            ..AttentionConfig::default()
+        };
+        let err = c.validate().unwrap_err().to_string();
+        assert!(err.contains("`min_steps`"), "{err}");
+        let c = AttentionConfig {
+            adam_betas: (0.9, 1.0),
+            ..AttentionConfig::default()
+        };
+        assert!(
+            c.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("`adam_betas`")
+        );
+    }
+
+    #[test]
+    fn unknown_keys_are_refused_and_missing_keys_default() {
+        let c: AttentionConfig =
+            serde_json::from_str(r#"{"d_k": 64, "identity_embedding": "trainable_random"}"#)
+                .unwrap();
+        assert_eq!(c.d_k, 64);
+        assert_eq!(c.identity_embedding, IdentityEmbeddingKind::TrainableRandom);
+        assert_eq!(c.d_hidden, 128);
+        let err = serde_json::from_str::<AttentionConfig>(r#"{"dk": 64}"#).unwrap_err();
+        assert!(err.to_string().contains("dk"), "{err}");
+    }
+}

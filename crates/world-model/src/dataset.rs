@@ -1,0 +1,208 @@
+//! The training set: every unique (X, b) pair of the statistics with its target ρ(X, b), in
+//! vocabulary rows, and the uniform sampler of batches.
+
+use burn::tensor::{Device, Tensor, TensorData};
+use mead_abstraction::rng::{ComponentRng, below};
+use mead_abstraction::{AbstractState, Behaviour, TransitionStats};
+
+use crate::Vocabulary;
+use crate::net::PairBatch;
+
+/// The unique (X, b) pairs as vocabulary rows, padded to the longest state.
+#[derive(Clone, Debug)]
+pub(crate) struct TrainingSet {
+    /// Item slots per pair: the longest state (at least 1).
+    pub slots: usize,
+    /// `[pairs × slots]` item rows; padded slots hold row 0.
+    pub item_rows: Vec<u32>,
+    /// `[pairs × slots]`: true on padding.
+    pub pad: Vec<bool>,
+    /// `[pairs]` behaviour rows.
+    pub behaviour_rows: Vec<u32>,
+    /// `[pairs]` targets ρ(X, b).
+    pub rho: Vec<f32>,
+}
+
+impl TrainingSet {
+    /// Every entry of `stats` with target ρ(X, b) at smoothing `epsilon`.
+    ///
+    /// # Panics
+    ///
+    /// If an item or behaviour of `stats` has no row in `vocabulary` (grow it first).
+    pub fn from_stats(stats: &TransitionStats, vocabulary: &Vocabulary, epsilon: f64) -> Self {
+        let pairs = stats
+            .entries()
+            .iter()
+            .map(|e| (&e.state, &e.behaviour, e.counts.rho(epsilon) as f32));
+        Self::from_pairs(pairs, vocabulary)
+    }
+
+    /// The given pairs, each with a target.
+    pub fn from_pairs<'a>(
+        pairs: impl IntoIterator<Item = (&'a AbstractState, &'a Behaviour, f32)> + Clone,
+        vocabulary: &Vocabulary,
+    ) -> Self {
+        let slots = pairs
+            .clone()
+            .into_iter()
+            .map(|(x, _, _)| x.len())
+            .max()
+            .unwrap_or(0)
+            .max(1);
+        let mut set = Self {
+            slots,
+            item_rows: Vec::new(),
+            pad: Vec::new(),
+            behaviour_rows: Vec::new(),
+            rho: Vec::new(),
+        };
+        let row = |item| {
+            vocabulary
+                .row(item)
+                .expect("the vocabulary covers the training set") as u32
+        };
+        for (state, behaviour, rho) in pairs {
+            for slot in 0..slots {
+                match state.items().get(slot) {
+                    Some(&item) => {
+                        set.item_rows.push(row(item));
+                        set.pad.push(false);
+                    }
+                    None => {
+                        set.item_rows.push(0);
+                        set.pad.push(true);
+                    }
+                }
+            }
+            set.behaviour_rows.push(row(behaviour.target()));
+            set.rho.push(rho);
+        }
+        set
+    }
+
+    /// The number of pairs.
+    pub fn len(&self) -> usize {
+        self.rho.len()
+    }
+
+    /// The pairs `indices` as tensors on `device`, for a vocabulary of `rows` rows, with
+    /// their targets.
+    pub fn batch(&self, indices: &[u32], rows: usize, device: &Device) -> (PairBatch, Vec<f32>) {
+        let (size, slots) = (indices.len(), self.slots);
+        let mut pair_index = Vec::with_capacity(size * slots);
+        let mut item_index = Vec::with_capacity(size * slots);
+        let mut pad = Vec::with_capacity(size * slots);
+        let mut rho = Vec::with_capacity(size);
+        for &i in indices {
+            let i = i as usize;
+            let behaviour = i64::from(self.behaviour_rows[i]);
+            for slot in i * slots..(i + 1) * slots {
+                let item = i64::from(self.item_rows[slot]);
+                pair_index.push(behaviour * rows as i64 + item);
+                item_index.push(item);
+                pad.push(self.pad[slot]);
+            }
+            rho.push(self.rho[i]);
+        }
+        let keep: Vec<f32> = pad.iter().map(|&p| if p { 0.0 } else { 1.0 }).collect();
+        let batch = PairBatch {
+            size,
+            slots,
+            pair_index: Tensor::from_data(TensorData::new(pair_index, [size * slots]), device),
+            item_index: Tensor::from_data(TensorData::new(item_index, [size * slots]), device),
+            pad: Tensor::from_data(TensorData::new(pad, [size, slots]), device),
+            keep: Tensor::from_data(TensorData::new(keep, [size, slots]), device),
+        };
+        (batch, rho)
+    }
+}
+
+/// Uniform batches of unique pairs: all pairs when there are at most `max_batch`, else
+/// `max_batch` drawn without replacement (a partial Fisher–Yates shuffle per step).
+#[derive(Clone, Debug)]
+pub(crate) struct BatchSampler {
+    order: Vec<u32>,
+    max_batch: usize,
+    rng: ComponentRng,
+}
+
+impl BatchSampler {
+    /// A sampler over `len` pairs.
+    pub fn new(len: usize, max_batch: usize, rng: ComponentRng) -> Self {
+        let len = u32::try_from(len).expect("fewer than 2³² training pairs");
+        Self {
+            order: (0..len).collect(),
+            max_batch,
+            rng,
+        }
+    }
+
+    /// Whether every batch is the whole set (so one batch can be built once and reused).
+    pub fn is_full_batch(&self) -> bool {
+        self.order.len() <= self.max_batch
+    }
+
+    /// The next batch's pair indices.
+    pub fn next_batch(&mut self) -> &[u32] {
+        let n = self.order.len();
+        if n <= self.max_batch {
+            return &self.order;
+        }
+        for i in 0..self.max_batch {
+            let j = i + below(&mut self.rng, (n - i) as u32) as usize;
+            self.order.swap(i, j);
+        }
+        &self.order[..self.max_batch]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::IdentityEmbeddingKind;
+    use mead_abstraction::rng::component_rng;
+    use mead_abstraction::{Attribute, HashedTextEmbedder, Identity, Item};
+
+    #[test]
+    fn states_are_padded_to_the_longest_and_rows_follow_the_vocabulary() {
+        let item = |id, a| Item::new(Identity(id), Attribute(a));
+        let long = AbstractState::new([item(1, 0), item(2, 1), item(2, 1)]);
+        let short = AbstractState::new([item(2, 0)]);
+        let b = Behaviour::new(item(2, 0), Attribute(1));
+        let mut stats = TransitionStats::new();
+        stats.record(&long, &b, true);
+        stats.record(&short, &b, false);
+        let mut vocab = Vocabulary::new(2, 4, IdentityEmbeddingKind::FrozenText);
+        vocab
+            .insert_stats(&stats, &|_| "thing".into(), &HashedTextEmbedder::new(4))
+            .unwrap();
+        let set = TrainingSet::from_stats(&stats, &vocab, 1e-3);
+        assert_eq!((set.len(), set.slots), (2, 3));
+        assert_eq!(set.item_rows, [0, 3, 3, 2, 0, 0]);
+        assert_eq!(set.pad, [false, false, false, false, true, true]);
+        assert_eq!(set.behaviour_rows, [3, 3]);
+        assert!(set.rho[0] > 0.99 && set.rho[1] < 0.01);
+    }
+
+    #[test]
+    fn large_sets_are_sampled_without_replacement_and_small_ones_whole() {
+        let mut sampler = BatchSampler::new(10, 4, component_rng(1, "t"));
+        assert!(!sampler.is_full_batch());
+        let mut seen = [0; 10];
+        for _ in 0..1000 {
+            let mut batch = sampler.next_batch().to_vec();
+            assert_eq!(batch.len(), 4);
+            batch.sort_unstable();
+            batch.dedup();
+            assert_eq!(batch.len(), 4, "a batch repeats a pair");
+            for i in batch {
+                seen[i as usize] += 1;
+            }
+        }
+        // Each pair expects 400 draws (sd ≈ 15).
+        assert!(seen.iter().all(|&c| (320..480).contains(&c)), "{seen:?}");
+        let mut small = BatchSampler::new(3, 4, component_rng(1, "t"));
+        assert!(small.is_full_batch());
+        assert_eq!(small.next_batch(), [0, 1, 2]);
+    }
+}

@@ -1,0 +1,253 @@
+//! The attention network in burn: the paper's architecture, in its pair-table and direct forms.
+//!
+//! Items and the behaviour go through one shared 2-layer ReLU MLP (d_in → d_hidden →
+//! d_hidden); keys K and values V are linear projections of the item embeddings, the query Q a
+//! linear projection of the behaviour embedding, all d_k wide; scaled dot-product attention
+//! over the item set, then a linear layer to one logit. The attention is the standard
+//! softmax(QKᵀ/√d_k)·V. The paper prints softmax(QKᵀ/√d_k · V), with the closing parenthesis
+//! misplaced: that form is not even shaped right for a 1 × d_k output.
+//!
+//! Padded item slots are masked with −1e9 before the softmax (so an all-padded row gives no
+//! NaN), and the attention weights are multiplied by the keep-mask after it, so an empty state
+//! attends to nothing and its logit is the output bias alone.
+
+use burn::module::{Module, Param};
+use burn::nn::Linear;
+use burn::tensor::activation::{relu, softmax};
+use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
+
+use crate::dense::{Dense, Weights};
+
+/// The score given to padded slots before the softmax.
+const PAD_SCORE: f32 = -1.0e9;
+
+/// The discriminative attention model f_θ(X, b) as a burn module.
+#[derive(Module, Debug)]
+pub(crate) struct AttentionNet {
+    /// The trainable identity embeddings (random-embedding ablation only).
+    identity_table: Option<Param<Tensor<2>>>,
+    enc1: Linear,
+    enc2: Linear,
+    key: Linear,
+    query: Linear,
+    value: Linear,
+    out: Linear,
+}
+
+/// The vocabulary rows' input vectors, as the pair-table forward needs them.
+#[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)] // one per training session; boxing buys nothing
+pub(crate) enum VocabInputs {
+    /// Frozen text embeddings: the whole `[V, d_in]` input is a constant.
+    Fixed(Tensor<2>),
+    /// Trainable embeddings: row r takes table row `row_identity[r]`, then its constant
+    /// attribute block (`[V, identity_dim]`).
+    Trainable {
+        row_identity: Tensor<1, Int>,
+        attribute_block: Tensor<2>,
+    },
+}
+
+/// One batch of (X, b) pairs in pair-table form, `size` pairs of `slots` item slots.
+#[derive(Clone, Debug)]
+pub(crate) struct PairBatch {
+    pub size: usize,
+    pub slots: usize,
+    /// `[size·slots]`: behaviour row × V + item row.
+    pub pair_index: Tensor<1, Int>,
+    /// `[size·slots]`: item row.
+    pub item_index: Tensor<1, Int>,
+    /// `[size, slots]`: true on padding.
+    pub pad: Tensor<2, Bool>,
+    /// `[size, slots]`: 1 on real items, 0 on padding.
+    pub keep: Tensor<2>,
+}
+
+/// One batch in direct form: item and behaviour input vectors.
+#[derive(Clone, Debug)]
+pub(crate) struct DirectBatch {
+    /// `[B, N, d_in]`.
+    pub items: Tensor<3>,
+    /// `[B, d_in]`.
+    pub behaviour: Tensor<2>,
+    /// `[B, 1, N]`: true on padding.
+    pub pad: Tensor<3, Bool>,
+    /// `[B, 1, N]`: 1 on real items.
+    pub keep: Tensor<3>,
+}
+
+fn linear(dense: &Dense, device: &Device) -> Linear {
+    let weight = Tensor::<2>::from_data(
+        TensorData::new(dense.weight.clone(), [dense.d_in, dense.d_out]),
+        device,
+    );
+    let bias = Tensor::<1>::from_data(TensorData::new(dense.bias.clone(), [dense.d_out]), device);
+    Linear {
+        weight: Param::from_tensor(weight),
+        bias: Some(Param::from_tensor(bias)),
+    }
+}
+
+fn read(tensor: Tensor<2>) -> (Vec<f32>, [usize; 2]) {
+    let dims = tensor.dims();
+    let values = tensor
+        .into_data()
+        .try_into_vec::<f32>()
+        .expect("the model's weights are f32");
+    (values, dims)
+}
+
+fn dense(layer: &Linear) -> Dense {
+    let (weight, [d_in, d_out]) = read(layer.weight.val());
+    let bias = layer
+        .bias
+        .as_ref()
+        .expect("every layer has a bias")
+        .val()
+        .into_data()
+        .try_into_vec::<f32>()
+        .expect("the model's weights are f32");
+    Dense {
+        d_in,
+        d_out,
+        weight,
+        bias,
+    }
+}
+
+impl AttentionNet {
+    /// The network holding `weights`, on `device`.
+    pub fn from_weights(weights: &Weights, identity_dim: usize, device: &Device) -> Self {
+        let identity_table = weights.identity_table.as_ref().map(|table| {
+            let rows = table.len() / identity_dim;
+            Param::from_tensor(Tensor::<2>::from_data(
+                TensorData::new(table.clone(), [rows, identity_dim]),
+                device,
+            ))
+        });
+        Self {
+            identity_table,
+            enc1: linear(&weights.enc1, device),
+            enc2: linear(&weights.enc2, device),
+            key: linear(&weights.key, device),
+            query: linear(&weights.query, device),
+            value: linear(&weights.value, device),
+            out: linear(&weights.out, device),
+        }
+    }
+
+    /// The weights as plain vectors.
+    pub fn weights(&self) -> Weights {
+        Weights {
+            enc1: dense(&self.enc1),
+            enc2: dense(&self.enc2),
+            key: dense(&self.key),
+            query: dense(&self.query),
+            value: dense(&self.value),
+            out: dense(&self.out),
+            identity_table: self.identity_table.as_ref().map(|t| read(t.val()).0),
+        }
+    }
+
+    /// Replaces the trainable identity table (after the vocabulary grew).
+    pub fn set_identity_table(&mut self, table: Vec<f32>, identity_dim: usize, device: &Device) {
+        let rows = table.len() / identity_dim;
+        self.identity_table = Some(Param::from_tensor(Tensor::<2>::from_data(
+            TensorData::new(table, [rows, identity_dim]),
+            device,
+        )));
+    }
+
+    fn d_k(&self) -> usize {
+        self.key.weight.val().dims()[1]
+    }
+
+    /// The shared element-wise MLP.
+    fn encode(&self, x: Tensor<2>) -> Tensor<2> {
+        self.enc2.forward(relu(self.enc1.forward(x)))
+    }
+
+    /// The `[V, d_in]` input vectors of the vocabulary rows.
+    pub fn vocab_features(&self, inputs: &VocabInputs) -> Tensor<2> {
+        match inputs {
+            VocabInputs::Fixed(x) => x.clone(),
+            VocabInputs::Trainable {
+                row_identity,
+                attribute_block,
+            } => {
+                let table = self
+                    .identity_table
+                    .as_ref()
+                    .expect("the trainable-embedding network has an identity table")
+                    .val();
+                Tensor::cat(
+                    vec![
+                        table.select(0, row_identity.clone()),
+                        attribute_block.clone(),
+                    ],
+                    1,
+                )
+            }
+        }
+    }
+
+    /// The pair tables of the vocabulary rows `x` (`[V, d_in]`): S = Q Kᵀ/√d_k flattened
+    /// behaviour-major (`S[b·V + j]`), and vs = out(V) without the output bias (`[V]`).
+    pub fn tables(&self, x: Tensor<2>) -> (Tensor<1>, Tensor<1>) {
+        let rows = x.dims()[0];
+        let scale = (self.d_k() as f64).sqrt();
+        let h = self.encode(x);
+        let k = self.key.forward(h.clone());
+        let q = self.query.forward(h.clone());
+        let vs = self
+            .value
+            .forward(h)
+            .matmul(self.out.weight.val())
+            .reshape([rows]);
+        let s = q
+            .matmul(k.transpose())
+            .div_scalar(scale)
+            .reshape([rows * rows]);
+        (s, vs)
+    }
+
+    /// logit(X, b) = Σ_j softmax_j(S[b, item_j]) · vs[item_j] + bias, exact because everything
+    /// after the MLP is bilinear in (Q, K) and linear in V.
+    pub fn pair_logits(&self, s: Tensor<1>, vs: Tensor<1>, batch: &PairBatch) -> Tensor<1> {
+        let shape = [batch.size, batch.slots];
+        let scores = s
+            .select(0, batch.pair_index.clone())
+            .reshape(shape)
+            .mask_fill(batch.pad.clone(), PAD_SCORE);
+        let attention = softmax(scores, 1) * batch.keep.clone();
+        let values = vs.select(0, batch.item_index.clone()).reshape(shape);
+        let bias = self
+            .out
+            .bias
+            .as_ref()
+            .expect("the logit layer has a bias")
+            .val();
+        (attention * values).sum_dim(1).reshape([batch.size]) + bias
+    }
+
+    /// The direct forward: MLP and projections on every item slot of every pair.
+    pub fn direct_logits(&self, batch: &DirectBatch) -> Tensor<1> {
+        let [b, n, d_in] = batch.items.dims();
+        let d_k = self.d_k();
+        // Flatten to 2-D before the linear layers (burn notes, pitfall 10).
+        let h = self.encode(batch.items.clone().reshape([b * n, d_in]));
+        let k = self.key.forward(h.clone()).reshape([b, n, d_k]);
+        let v = self.value.forward(h).reshape([b, n, d_k]);
+        let q = self
+            .query
+            .forward(self.encode(batch.behaviour.clone()))
+            .reshape([b, 1, d_k]);
+        let scores = q
+            .matmul(k.swap_dims(1, 2))
+            .div_scalar((d_k as f64).sqrt())
+            .mask_fill(batch.pad.clone(), PAD_SCORE);
+        let attention = softmax(scores, 2) * batch.keep.clone();
+        let attended = attention.matmul(v).reshape([b, d_k]);
+        self.out.forward(attended).reshape([b])
+    }
+}

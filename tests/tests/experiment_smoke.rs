@@ -1,0 +1,136 @@
+//! A smoke-sized experiment end to end (configs/smoke.toml): the run folder's files and their
+//! schema, determinism (same config and seed, same metrics.jsonl), and refusing, resuming and
+//! restarting an existing run folder.
+
+use std::path::{Path, PathBuf};
+
+use mead_experiments::{
+    CONFIG_FILE, CURVE_FILE, DONE_FILE, EPISODES_FILE, EPISODES_HEADER, Existing, ExperimentConfig,
+    GRAPH_FILE, METRICS_FILE, MetricsLine, RunOptions, TIMING_FILE, run_experiment, run_seed,
+};
+
+fn smoke(sets: &[&str]) -> ExperimentConfig {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/smoke.toml");
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    ExperimentConfig::load(&path, &sets).expect("the smoke config loads")
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mead-smoke-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn options(out: &Path, existing: Existing) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        existing,
+        progress: false,
+    }
+}
+
+#[test]
+fn a_smoke_run_writes_every_file_with_its_schema() {
+    for model in ["count", "attention"] {
+        let out = out_dir(model);
+        let config = smoke(&[&format!("agent.model=\"{model}\"")]);
+        let curve = run_experiment(&config, &options(&out, Existing::Refuse)).unwrap();
+        assert_eq!(curve, out.join("smoke").join(CURVE_FILE));
+        let svg = std::fs::read_to_string(&curve).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("polyline"));
+        let dir = out.join("smoke").join("0");
+        for file in [
+            CONFIG_FILE,
+            METRICS_FILE,
+            TIMING_FILE,
+            EPISODES_FILE,
+            GRAPH_FILE,
+            DONE_FILE,
+        ] {
+            assert!(dir.join(file).exists(), "{model}: {file} missing");
+        }
+        let resolved = std::fs::read_to_string(dir.join(CONFIG_FILE)).unwrap();
+        assert_eq!(
+            ExperimentConfig::from_str_with(&resolved, "saved", &[]).unwrap(),
+            config
+        );
+        let metrics = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
+        let lines: Vec<MetricsLine> = metrics
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        assert_eq!(lines.len(), 2, "{model}: 600 frames in rounds of 300");
+        for (i, m) in lines.iter().enumerate() {
+            assert_eq!(m.round as usize, i + 1);
+            assert!(m.frames >= 300 * (i as u64 + 1) && (0.0..=1.0).contains(&m.eval_success));
+            assert!((0.0..=1.0).contains(&m.model_accuracy) && m.pairs > 0 && m.transitions > 0);
+        }
+        assert!(lines[1].eval_frames > lines[0].eval_frames);
+        let timing = std::fs::read_to_string(dir.join(TIMING_FILE)).unwrap();
+        assert_eq!(timing.lines().count(), 2);
+        let episodes = std::fs::read_to_string(dir.join(EPISODES_FILE)).unwrap();
+        let rows: Vec<&str> = episodes.lines().collect();
+        assert_eq!(rows[0], EPISODES_HEADER);
+        assert_eq!(rows.len(), 1 + 2 * 5, "five evaluation episodes per round");
+        assert!(rows[1..].iter().all(|r| r.split(',').count() == 9));
+        let dot = std::fs::read_to_string(dir.join(GRAPH_FILE)).unwrap();
+        assert!(dot.starts_with("digraph"), "{dot}");
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+}
+
+#[test]
+fn the_same_config_and_seed_give_identical_metrics() {
+    let config = smoke(&["agent.model=\"attention\""]);
+    let a = out_dir("det-a");
+    let b = out_dir("det-b");
+    run_seed(&config, 0, &options(&a, Existing::Refuse)).unwrap();
+    run_seed(&config, 0, &options(&b, Existing::Refuse)).unwrap();
+    let read = |d: &Path| std::fs::read_to_string(d.join("smoke/0").join(METRICS_FILE)).unwrap();
+    assert_eq!(read(&a), read(&b));
+    let read_eps =
+        |d: &Path| std::fs::read_to_string(d.join("smoke/0").join(EPISODES_FILE)).unwrap();
+    assert_eq!(read_eps(&a), read_eps(&b));
+    std::fs::remove_dir_all(&a).unwrap();
+    std::fs::remove_dir_all(&b).unwrap();
+}
+
+#[test]
+fn an_existing_run_is_refused_resumed_or_restarted_never_overwritten() {
+    let config = smoke(&["agent.model=\"count\""]);
+    let out = out_dir("resume");
+    let dir = out.join("smoke/0");
+    run_seed(&config, 0, &options(&out, Existing::Refuse)).unwrap();
+    let full = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
+    // A finished run is refused, even with --resume.
+    let err = run_seed(&config, 0, &options(&out, Existing::Refuse))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("finished"), "{err}");
+    // Simulate a run killed after its first round, mid-way through writing the second.
+    std::fs::remove_file(dir.join(DONE_FILE)).unwrap();
+    let first = full.lines().next().unwrap();
+    std::fs::write(
+        dir.join(METRICS_FILE),
+        format!("{first}\n{{\"round\":2,\"fr"),
+    )
+    .unwrap();
+    let err = run_seed(&config, 0, &options(&out, Existing::Refuse))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("--resume"), "{err}");
+    run_seed(&config, 0, &options(&out, Existing::Resume)).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap(),
+        full
+    );
+    // Resuming with another config is refused.
+    std::fs::remove_file(dir.join(DONE_FILE)).unwrap();
+    let other = smoke(&["agent.model=\"count\"", "agent.k=4"]);
+    let err = run_seed(&other, 0, &options(&out, Existing::Resume))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("another config"), "{err}");
+    run_seed(&other, 0, &options(&out, Existing::Restart)).unwrap();
+    std::fs::remove_dir_all(&out).unwrap();
+}

@@ -1,0 +1,223 @@
+//! `cargo xtask experiment <config.toml> [--seeds 0,1,2] [--set key=value ...]
+//! [--resume | --restart] [--out runs] [--jobs N]`: one process per seed, then the learning
+//! curve across seeds and a summary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command};
+
+use anyhow::{Context, Result, bail};
+use mead_experiments::{
+    Existing, ExperimentConfig, Found, METRICS_FILE, RunFolder, RunOptions, read_curve, run_seed,
+    write_learning_curve,
+};
+
+/// Parsed options of `experiment` (and of the per-seed child process).
+#[derive(Debug)]
+pub struct Options {
+    /// The experiment file.
+    pub config: PathBuf,
+    /// `--set` overrides, in order.
+    pub sets: Vec<String>,
+    /// `--seeds`, replacing the config's seeds.
+    pub seeds: Option<Vec<u64>>,
+    /// What to do with existing run folders.
+    pub existing: Existing,
+    /// The root of the run folders.
+    pub out: PathBuf,
+    /// Seeds run at the same time.
+    pub jobs: usize,
+}
+
+impl Options {
+    /// Parses the arguments after `experiment`.
+    pub fn parse(args: &[String]) -> Result<Self> {
+        let mut it = args.iter();
+        let mut config = None;
+        let mut o = Options {
+            config: PathBuf::new(),
+            sets: Vec::new(),
+            seeds: None,
+            existing: Existing::Refuse,
+            out: PathBuf::from("runs"),
+            jobs: 1,
+        };
+        while let Some(arg) = it.next() {
+            let mut value = |name: &str| {
+                it.next()
+                    .cloned()
+                    .with_context(|| format!("{name} needs a value"))
+            };
+            match arg.as_str() {
+                "--set" => o.sets.push(value("--set")?),
+                "--seeds" => {
+                    let v = value("--seeds")?;
+                    let seeds = v
+                        .split(',')
+                        .map(|s| s.trim().parse::<u64>())
+                        .collect::<Result<Vec<_>, _>>()
+                        .with_context(|| format!("--seeds {v:?}: expected e.g. 0,1,2"))?;
+                    o.seeds = Some(seeds);
+                }
+                "--resume" => o.existing = Existing::Resume,
+                "--restart" => o.existing = Existing::Restart,
+                "--out" => o.out = PathBuf::from(value("--out")?),
+                "--jobs" => {
+                    let v = value("--jobs")?;
+                    o.jobs = v
+                        .parse()
+                        .ok()
+                        .filter(|&j| j > 0)
+                        .with_context(|| format!("--jobs {v:?}: expected a positive number"))?;
+                }
+                flag if flag.starts_with("--") => bail!(
+                    "unknown option {flag:?} for `experiment` (known: --seeds, --set, --resume, --restart, --out, --jobs)"
+                ),
+                path if config.is_none() => config = Some(PathBuf::from(path)),
+                extra => bail!("unexpected argument {extra:?}: give one config file"),
+            }
+        }
+        o.config = config
+            .context("`experiment` needs a config file, e.g. configs/minihack/freeze-wand.toml")?;
+        Ok(o)
+    }
+
+    fn load(&self) -> Result<ExperimentConfig> {
+        let mut sets = self.sets.clone();
+        if let Some(seeds) = &self.seeds {
+            let list: Vec<String> = seeds.iter().map(u64::to_string).collect();
+            sets.push(format!("seeds=[{}]", list.join(",")));
+        }
+        Ok(ExperimentConfig::load(&self.config, &sets)?)
+    }
+
+    fn child_args(&self, seed: u64) -> Vec<String> {
+        let mut args = vec![
+            "__run-seed".to_owned(),
+            self.config.display().to_string(),
+            "--seeds".to_owned(),
+            seed.to_string(),
+            "--out".to_owned(),
+            self.out.display().to_string(),
+        ];
+        for set in &self.sets {
+            args.push("--set".to_owned());
+            args.push(set.clone());
+        }
+        match self.existing {
+            Existing::Resume => args.push("--resume".into()),
+            Existing::Restart => args.push("--restart".into()),
+            Existing::Refuse => {}
+        }
+        args
+    }
+}
+
+/// Checks every seed's folder before starting any, so a refusal costs no work.
+fn check_folders(config: &ExperimentConfig, o: &Options) -> Result<()> {
+    for &seed in &config.seeds {
+        let dir = o.out.join(&config.name).join(seed.to_string());
+        match (RunFolder::inspect(&dir)?, o.existing) {
+            (Found::Fresh, _) | (_, Existing::Restart) => {}
+            (Found::Done, _) => eprintln!(
+                "{}: finished already; skipping (--restart to rerun)",
+                dir.display()
+            ),
+            (Found::Partial(lines), Existing::Refuse) => bail!(
+                "{} holds a run stopped after {} rounds; pass --resume to continue it or --restart to start again",
+                dir.display(),
+                lines.len()
+            ),
+            (Found::Partial(_), Existing::Resume) => {}
+        }
+    }
+    Ok(())
+}
+
+/// The child process: one seed.
+pub fn run_one(args: &[String]) -> Result<()> {
+    let o = Options::parse(args)?;
+    let config = o.load()?;
+    let seed = config.seeds[0];
+    let dir = o.out.join(&config.name).join(seed.to_string());
+    if RunFolder::inspect(&dir)? == Found::Done && o.existing != Existing::Restart {
+        return Ok(());
+    }
+    let opts = RunOptions {
+        out: o.out.clone(),
+        existing: o.existing,
+        progress: true,
+    };
+    run_seed(&config, seed, &opts)?;
+    Ok(())
+}
+
+/// The first exploration frame count at which the round's success reached `level`.
+fn frames_to(dir: &Path, level: f64) -> Option<f64> {
+    read_curve(dir)
+        .ok()?
+        .into_iter()
+        .find(|p| p.1 >= level)
+        .map(|p| p.0)
+}
+
+/// The parent process: all seeds, then the curve and a summary.
+pub fn run(args: &[String]) -> Result<()> {
+    let o = Options::parse(args)?;
+    let config = o.load()?;
+    check_folders(&config, &o)?;
+    let exe = std::env::current_exe().context("finding the xtask binary")?;
+    let mut pending: Vec<u64> = config.seeds.clone();
+    pending.reverse();
+    let mut running: Vec<(u64, Child)> = Vec::new();
+    let mut failed = Vec::new();
+    while !pending.is_empty() || !running.is_empty() {
+        while running.len() < o.jobs {
+            let Some(seed) = pending.pop() else { break };
+            let child = Command::new(&exe)
+                .args(o.child_args(seed))
+                .spawn()
+                .with_context(|| format!("starting seed {seed}"))?;
+            running.push((seed, child));
+        }
+        let (seed, mut child) = running.remove(0);
+        let status = child
+            .wait()
+            .with_context(|| format!("waiting for seed {seed}"))?;
+        if !status.success() {
+            failed.push(seed);
+        }
+    }
+    let curve = write_learning_curve(&config, &o.out)?;
+    println!(
+        "\n{} ({}): learning curve {}",
+        config.name,
+        config.task,
+        curve.display()
+    );
+    println!(
+        "{:>6} {:>8} {:>14} {:>14} {:>14}",
+        "seed", "rounds", "final success", "frames to 0.8", "frames to 0.9"
+    );
+    for &seed in &config.seeds {
+        let dir = o.out.join(&config.name).join(seed.to_string());
+        let curve = if dir.join(METRICS_FILE).exists() {
+            read_curve(&dir)?
+        } else {
+            Vec::new()
+        };
+        let fmt = |x: Option<f64>| x.map_or("-".to_owned(), |f| format!("{f:.0}"));
+        println!(
+            "{seed:>6} {:>8} {:>14} {:>14} {:>14}",
+            curve.len(),
+            curve
+                .last()
+                .map_or("-".to_owned(), |p| format!("{:.3}", p.1)),
+            fmt(frames_to(&dir, 0.8)),
+            fmt(frames_to(&dir, 0.9))
+        );
+    }
+    if !failed.is_empty() {
+        bail!("seeds {failed:?} failed (their output is above; what they wrote is kept)");
+    }
+    Ok(())
+}
