@@ -4,12 +4,16 @@
 //! - `experiment <config.toml> [--seeds 0,1,2] [--set key=value ...] [--resume | --restart]
 //!   [--out runs] [--jobs N]`: MEAD on a task, one process per seed, into
 //!   `runs/<name>/<seed>/`, then the learning curve across seeds.
+//! - `bench mead [--run-frames N] [--data-frames N] [--steps N]`: MEAD's costs with the
+//!   paper's settings (optimizer steps/s, planner decisions/s, compiled vs burn inference,
+//!   one 50k-frame run).
 //! - `bench envs [--steps N] [--resets N] [--real-steps N] [--real-resets N] [--no-real]`:
 //!   steps/s and resets/s of every lite MiniHack task under a uniform random policy and under
 //!   the scripted expert, next to the real game (lite/real ratios) when `nle` and `minihack`
 //!   are importable.
 
 mod bench_envs;
+mod bench_mead;
 mod experiment;
 
 #[global_allocator]
@@ -28,6 +32,10 @@ commands:
       metrics.jsonl, timing.jsonl, episodes.csv, world_graph.dot), then
       runs/<name>/learning_curve.svg. An existing run folder is refused unless --resume
       (replay and continue) or --restart (delete and rerun). Logs: RUST_LOG=info.
+  bench mead [--run-frames N] [--data-frames N] [--steps N]
+      MEAD's costs on Freeze-Wand with the paper's settings: optimizer steps/s, planner
+      decisions/s, compiled model against burn inference, and the wall-clock of one
+      50k-frame run (--run-frames 0 skips it)
   bench envs [--steps N] [--resets N] [--real-steps N] [--real-resets N] [--no-real]
       throughput of every lite MiniHack task (random policy, resets, expert), next to the
       real game when `nle` and `minihack` are importable (set MEAD_PYTHON to pick a Python)";
@@ -61,7 +69,8 @@ fn main() -> Result<()> {
             let options = bench_envs::Options::parse(&args[2..])?;
             bench_envs::run(&root(), &options)
         }
-        ["bench", other, ..] => bail!("unknown benchmark {other:?}; known: envs\n\n{USAGE}"),
+        ["bench", "mead", ..] => bench_mead::run(&bench_mead::Options::parse(&args[2..])?),
+        ["bench", other, ..] => bail!("unknown benchmark {other:?}; known: envs, mead\n\n{USAGE}"),
         ["help" | "--help" | "-h"] | [] => {
             println!("{USAGE}");
             Ok(())

@@ -40,6 +40,17 @@ impl AttentionLearner {
         })
     }
 
+    /// A learner around an existing (e.g. loaded) model.
+    pub fn from_model(model: AttentionModel) -> Self {
+        let rho_epsilon = model.config().rho_epsilon;
+        let compiled = model.compile();
+        Self {
+            model,
+            compiled,
+            rho_epsilon,
+        }
+    }
+
     /// The burn model.
     pub fn attention(&self) -> &AttentionModel {
         &self.model

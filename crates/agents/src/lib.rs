@@ -22,6 +22,7 @@
 //!     eval_episodes: 2,
 //!     explorer: ExplorerKind::Mcts(MctsConfig::default()),
 //!     dijkstra: DijkstraConfig::default(),
+//!     episode_memory: 2.0,
 //! };
 //! let mut agent = MeadAgent::new(
 //!     task.make_abmdp(1, 8)?,
@@ -43,9 +44,11 @@ mod explorer;
 mod learner;
 mod learners;
 mod mead;
+mod memory;
 
 pub use error::AgentError;
 pub use explorer::{Explorer, ExplorerKind};
 pub use learner::{FitSummary, Learner, accuracy};
 pub use learners::{AttentionLearner, CountLearner};
-pub use mead::{EvalEpisode, MeadAgent, MeadConfig, RoundReport};
+pub use mead::{EvalEpisode, MeadAgent, MeadConfig, RoundReport, TraceStep};
+pub use memory::{Corrected, EpisodeMemory};

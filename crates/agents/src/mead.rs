@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::AgentError;
 use crate::explorer::{Explorer, ExplorerKind};
 use crate::learner::{FitSummary, Learner};
+use crate::memory::EpisodeMemory;
 
 /// The agent's schedule and planners.
 #[derive(Clone, Debug)]
@@ -29,6 +30,9 @@ pub struct MeadConfig {
     pub explorer: ExplorerKind,
     /// Dijkstra's settings for evaluation.
     pub dijkstra: DijkstraConfig,
+    /// Weight, in tries, of the model's prediction against the outcomes an evaluation episode
+    /// has seen of the same (X, b) ([`EpisodeMemory`]); 0 is the paper's plain replanning.
+    pub episode_memory: f64,
 }
 
 /// One evaluation episode.
@@ -79,6 +83,19 @@ pub struct RoundReport {
     pub episodes: Vec<EvalEpisode>,
 }
 
+/// One abstract step of a traced evaluation episode.
+#[derive(Clone, Debug)]
+pub struct TraceStep {
+    /// The state the step started from.
+    pub state: AbstractState,
+    /// Dijkstra's plan from it (behaviours and success probability), if one was found.
+    pub plan: Option<(Vec<Behaviour>, f64)>,
+    /// The behaviour executed.
+    pub behaviour: Behaviour,
+    /// What happened.
+    pub outcome: mead_abstraction::AbstractStep,
+}
+
 /// The MEAD agent over any Ab-MDP, with any [`Learner`] and exploration strategy.
 pub struct MeadAgent<E, M, B, L> {
     explore: AbMdp<E, M, B>,
@@ -93,6 +110,7 @@ pub struct MeadAgent<E, M, B, L> {
     explore_seeds: ComponentRng,
     eval_seeds: ComponentRng,
     fallback: ComponentRng,
+    memory: EpisodeMemory,
     explore_live: bool,
     frames: u64,
     eval_frames: u64,
@@ -135,6 +153,7 @@ where
             explore_seeds: component_rng(seed, "explore-episodes"),
             eval_seeds: component_rng(seed, "eval-episodes"),
             fallback: component_rng(seed, "eval-fallback"),
+            memory: EpisodeMemory::default(),
             explore_live: false,
             frames: 0,
             eval_frames: 0,
@@ -173,6 +192,47 @@ where
     pub fn sample_start(&mut self) -> Result<AbstractState, AgentError> {
         let seed = self.eval_seeds.next_u64();
         Ok(self.eval.reset(seed)?.clone())
+    }
+
+    /// Plays one evaluation episode from `seed` and returns every abstract step with the plan
+    /// behind it (for inspecting what the agent does; the counters are not touched).
+    pub fn trace_eval_episode(&mut self, seed: u64) -> Result<Vec<TraceStep>, AgentError> {
+        let mut state = self.eval.reset(seed)?.clone();
+        self.memory.clear();
+        let mut steps = Vec::new();
+        loop {
+            {
+                let map = self.eval.map();
+                self.learner.prepare(&state, &Self::describe(map));
+            }
+            let behaviours = self.eval.behaviours();
+            let candidates = |x: &AbstractState| behaviours.candidates(x);
+            let model = self
+                .memory
+                .corrected(self.learner.model(), self.config.episode_memory);
+            let plan = plan_to_goal(
+                &model,
+                &candidates,
+                &state,
+                &self.goal,
+                &self.config.dijkstra,
+            );
+            let mut unplanned = 0;
+            let b = self.plan_step(&state, &mut unplanned)?;
+            let out = self.eval.step(&b)?;
+            self.memory.record(&state, &b, out.success);
+            let done = out.done();
+            steps.push(TraceStep {
+                state: state.clone(),
+                plan: plan.map(|p| (p.behaviours, p.success_prob)),
+                behaviour: b,
+                outcome: out.clone(),
+            });
+            state = out.next;
+            if done {
+                return Ok(steps);
+            }
+        }
     }
 
     /// One round: collect `frames_per_round` frames, refit, evaluate.
@@ -257,6 +317,7 @@ where
         for _ in 0..self.config.eval_episodes {
             let seed = self.eval_seeds.next_u64();
             let mut state = self.eval.reset(seed)?.clone();
+            self.memory.clear();
             let mut ep = EvalEpisode {
                 seed,
                 success: false,
@@ -268,6 +329,7 @@ where
             loop {
                 let b = self.plan_step(&state, &mut ep.unplanned_steps)?;
                 let out = self.eval.step(&b)?;
+                self.memory.record(&state, &b, out.success);
                 ep.ret += out.reward;
                 ep.frames += out.frames;
                 ep.abstract_steps += 1;
@@ -295,8 +357,11 @@ where
         }
         let behaviours = self.eval.behaviours();
         let candidates = |x: &AbstractState| behaviours.candidates(x);
+        let model = self
+            .memory
+            .corrected(self.learner.model(), self.config.episode_memory);
         let plan = plan_to_goal(
-            &self.learner.model(),
+            &model,
             &candidates,
             state,
             &self.goal,

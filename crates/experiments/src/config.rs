@@ -51,6 +51,8 @@ pub struct AgentSection {
     pub model: ModelKind,
     /// "mcts" or "random".
     pub explorer: ExplorerChoice,
+    /// Weight of the model against the evaluation episode's own outcomes (0: off).
+    pub episode_memory: f64,
 }
 
 /// The success model.
@@ -321,6 +323,9 @@ impl ExperimentConfig {
             if !(v > 0.0 && v.is_finite()) {
                 return bad(key, "must be a positive number");
             }
+        }
+        if !(a.episode_memory >= 0.0 && a.episode_memory.is_finite()) {
+            return bad("agent.episode_memory", "must be a non-negative number");
         }
         if !(m.exploration >= 0.0 && m.exploration.is_finite()) {
             return bad("mcts.exploration", "must be a non-negative number");

@@ -25,6 +25,8 @@ mod config;
 mod error;
 mod folder;
 mod model;
+
+pub use model::attention_config;
 mod plot;
 mod run;
 

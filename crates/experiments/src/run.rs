@@ -102,6 +102,7 @@ pub fn mead_config(config: &ExperimentConfig) -> MeadConfig {
             min_prob: config.dijkstra.min_prob,
             max_expansions: config.dijkstra.max_expansions,
         },
+        episode_memory: config.agent.episode_memory,
     }
 }
 

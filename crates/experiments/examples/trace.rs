@@ -1,0 +1,104 @@
+//! Trains MEAD for some rounds and prints evaluation episodes step by step: the state, the
+//! plan Dijkstra found, the behaviour taken and what happened.
+//!
+//! `cargo run --release -p mead-experiments --example trace -- <config.toml> <seed> <rounds> [episodes] [--set k=v ...]`
+//! With `MEAD_TRACE_MODEL=<dir>` the trained attention model is saved there, and a later call
+//! with 0 rounds loads it instead of training.
+
+use mead_abstraction::{ObjectMap, rng::component_rng};
+use mead_agents::AttentionLearner;
+use mead_agents::MeadAgent;
+use mead_experiments::{ExperimentConfig, attention_config, mead_config};
+use rand_chacha::rand_core::Rng as _;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let sets: Vec<String> = args
+        .iter()
+        .skip(5)
+        .filter(|a| a.contains('='))
+        .cloned()
+        .collect();
+    let config = ExperimentConfig::load(args[1].as_ref(), &sets)?;
+    let seed: u64 = args[2].parse()?;
+    let rounds: u32 = args[3].parse()?;
+    let episodes: usize = args.get(4).map_or(Ok(3), |a| a.parse())?;
+    let saved = std::env::var_os("MEAD_TRACE_MODEL").map(std::path::PathBuf::from);
+    let spec = mead_envs::lookup(&config.task)?;
+    let mut seeds = component_rng(seed, "behaviour-seeds");
+    let explore = spec.make_abmdp(seeds.next_u64(), config.agent.k)?;
+    let eval = spec.make_abmdp(seeds.next_u64(), config.agent.k)?;
+    let n_attr = explore.map().attributes().len();
+    let names: Vec<&str> = explore.map().attributes().to_vec();
+    let describe =
+        |id: mead_abstraction::Identity| mead_envs::minihack::glyphs::describe(id.0 as i16);
+    let learner = match (&saved, rounds) {
+        (Some(dir), 0) => {
+            let embedder = std::sync::Arc::new(
+                mead_abstraction::embedding::HashedTextEmbedder::new(config.model.identity_dim),
+            );
+            AttentionLearner::from_model(mead_world_model::AttentionModel::load(dir, embedder)?)
+        }
+        _ => AttentionLearner::new(attention_config(&config.model), n_attr, seed)?,
+    };
+    let mut agent = MeadAgent::new(
+        explore,
+        eval,
+        learner,
+        mead_config(&config),
+        spec.goal.clone(),
+        seed,
+    )?;
+    let mut last = None;
+    for _ in 0..rounds {
+        let r = agent.run_round()?;
+        eprintln!(
+            "round {} frames {} success {:.2}",
+            r.round, r.frames, r.eval_success
+        );
+        last = Some(r);
+    }
+    if let (Some(dir), Some(_)) = (&saved, &last) {
+        agent.learner().attention().save(dir)?;
+        eprintln!("saved the model to {}", dir.display());
+    }
+    let item = |i: mead_abstraction::Item| {
+        format!("{}:{}", describe(i.identity), names[i.attribute.0 as usize])
+    };
+    let quiet = std::env::var_os("MEAD_TRACE_QUIET").is_some();
+    let mut successes = 0;
+    for ep in 0..episodes {
+        let steps = agent.trace_eval_episode(1000 + ep as u64)?;
+        successes += usize::from(steps.last().is_some_and(|s| s.outcome.reward > 0.5));
+        if quiet {
+            continue;
+        }
+        println!(
+            "=== episode {ep}: {} abstract steps, final reward {}",
+            steps.len(),
+            steps.last().map_or(0.0, |s| s.outcome.reward)
+        );
+        for (i, s) in steps.iter().take(40).enumerate() {
+            let state: Vec<String> = s.state.items().iter().map(|&x| item(x)).collect();
+            let plan = s.plan.as_ref().map_or("none".to_owned(), |(bs, p)| {
+                format!(
+                    "p={p:.2}: {}",
+                    bs.iter()
+                        .map(|b| format!("{} -> {}", item(b.item), names[b.to.0 as usize]))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            });
+            println!(
+                "{i:3} {{{}}}\n    plan {plan}\n    took {} -> {} : success {} frames {}",
+                state.join(", "),
+                item(s.behaviour.item),
+                names[s.behaviour.to.0 as usize],
+                s.outcome.success,
+                s.outcome.frames
+            );
+        }
+    }
+    println!("success {successes}/{episodes}");
+    Ok(())
+}

@@ -1,0 +1,220 @@
+//! `cargo xtask bench mead`: the costs of MEAD with the paper's hyper-parameters — the
+//! wall-clock of one 50k-frame run, optimizer steps/s, planner decisions/s, and the compiled
+//! plain-Rust model against burn inference, measured in this process.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use mead_abstraction::embedding::HashedTextEmbedder;
+use mead_abstraction::{AbstractState, Behaviour, Behaviours, ObjectMap, SuccessModel};
+use mead_agents::{CountLearner, ExplorerKind, MeadAgent, MeadConfig};
+use mead_experiments::{Existing, ExperimentConfig, RunOptions, run_seed};
+use mead_planners::{DijkstraConfig, Mcts, MctsConfig, plan_to_goal};
+use mead_world_model::{AttentionConfig, AttentionModel};
+
+/// Options of `bench mead`.
+#[derive(Debug)]
+pub struct Options {
+    /// Exploration frames of the timed full run (0: skip it).
+    pub run_frames: u64,
+    /// Frames of data collected for the component timings.
+    pub data_frames: u64,
+    /// Optimizer steps timed.
+    pub steps: usize,
+}
+
+impl Options {
+    /// Parses `--run-frames N --data-frames N --steps N`.
+    pub fn parse(args: &[String]) -> Result<Self> {
+        let mut o = Self {
+            run_frames: 50_000,
+            data_frames: 20_000,
+            steps: 500,
+        };
+        let mut it = args.iter();
+        while let Some(flag) = it.next() {
+            let mut value = |name: &str| -> Result<u64> {
+                let v = it
+                    .next()
+                    .with_context(|| format!("{name} needs a number"))?;
+                v.parse()
+                    .with_context(|| format!("{name} {v:?}: not a whole number"))
+            };
+            match flag.as_str() {
+                "--run-frames" => o.run_frames = value("--run-frames")?,
+                "--data-frames" => o.data_frames = value("--data-frames")?.max(1),
+                "--steps" => o.steps = value("--steps")?.max(1) as usize,
+                other => bail!(
+                    "unknown option {other:?} for `bench mead` (known: --run-frames, --data-frames, --steps)"
+                ),
+            }
+        }
+        Ok(o)
+    }
+}
+
+fn per_second(n: usize, since: Instant) -> f64 {
+    n as f64 / since.elapsed().as_secs_f64()
+}
+
+/// Runs the benchmark on Freeze-Wand and prints its table.
+pub fn run(o: &Options) -> Result<()> {
+    let task = mead_envs::lookup("minihack/freeze-wand")?;
+    println!("bench mead: minihack/freeze-wand, the paper's hyper-parameters");
+
+    // Data: exploration with MCTS over the count model (no burn involved).
+    let config = MeadConfig {
+        total_frames: o.data_frames,
+        frames_per_round: o.data_frames,
+        eval_episodes: 0,
+        explorer: ExplorerKind::Mcts(MctsConfig::default()),
+        dijkstra: DijkstraConfig::default(),
+        episode_memory: 2.0,
+    };
+    let mut agent = MeadAgent::new(
+        task.make_abmdp(1, 8)?,
+        task.make_abmdp(2, 8)?,
+        CountLearner::new(1e-3),
+        config,
+        task.goal.clone(),
+        0,
+    )?;
+    let t = Instant::now();
+    agent.run_round()?;
+    let collect = t.elapsed().as_secs_f64();
+    let stats = agent.stats().clone();
+    let abmdp = agent.explore_abmdp();
+    let map = abmdp.map();
+    let describe = |id| map.describe(id);
+    let behaviours = abmdp.behaviours();
+    let candidates = |x: &AbstractState| behaviours.candidates(x);
+    println!(
+        "data: {} frames, {} transitions, {} unique (X, b) pairs, collected in {collect:.1}s ({:.0} frames/s with MCTS decisions)",
+        o.data_frames,
+        stats.transitions(),
+        stats.len(),
+        o.data_frames as f64 / collect
+    );
+
+    // Optimizer steps/s (pair-table training, batch up to 2048).
+    let mut model = AttentionModel::new(
+        AttentionConfig::default(),
+        map.attributes().len(),
+        Arc::new(HashedTextEmbedder::new(
+            AttentionConfig::default().identity_dim,
+        )),
+    )?;
+    model.reset(1);
+    let t = Instant::now();
+    let report = model.train_steps(&stats, &describe, o.steps, 3)?;
+    let steps_per_s = per_second(report.steps, t);
+
+    // Inference: burn's direct forward against the compiled tables, on the data's states.
+    let states: Vec<AbstractState> = {
+        let mut seen: Vec<AbstractState> =
+            stats.entries().iter().map(|e| e.state.clone()).collect();
+        seen.sort();
+        seen.dedup();
+        seen.into_iter().take(200).collect()
+    };
+    let cand: Vec<Vec<Behaviour>> = states.iter().map(|s| behaviours.candidates(s)).collect();
+    let mean_candidates = cand.iter().map(Vec::len).sum::<usize>() as f64 / cand.len() as f64;
+    let compiled = model.compile();
+    let burn_calls = states.len().min(50);
+    let t = Instant::now();
+    let mut burn_probs = Vec::new();
+    for (s, c) in states.iter().zip(&cand).take(burn_calls) {
+        burn_probs.push(model.success_probs(s, c, &describe));
+    }
+    let burn_per_call = t.elapsed().as_secs_f64() / burn_calls as f64;
+    let reps = 200;
+    let mut out = Vec::new();
+    let t = Instant::now();
+    for _ in 0..reps {
+        for (s, c) in states.iter().zip(&cand) {
+            compiled.success_probs(s, c, &mut out);
+        }
+    }
+    let compiled_per_call = t.elapsed().as_secs_f64() / (reps * states.len()) as f64;
+    let mut max_diff = 0.0f64;
+    for ((s, c), b) in states.iter().zip(&cand).zip(&burn_probs) {
+        compiled.success_probs(s, c, &mut out);
+        for (x, y) in out.iter().zip(b) {
+            max_diff = max_diff.max((x - y).abs());
+        }
+    }
+
+    // Planner decisions/s with the compiled model.
+    let mut mcts = Mcts::new(MctsConfig::default(), 5);
+    let t = Instant::now();
+    let mut decisions = 0;
+    while t.elapsed().as_secs_f64() < 2.0 {
+        for s in &states {
+            mcts.choose(&compiled, &candidates, &stats, s);
+            decisions += 1;
+        }
+    }
+    let mcts_per_s = per_second(decisions, t);
+    let t = Instant::now();
+    let mut plans = 0;
+    while t.elapsed().as_secs_f64() < 2.0 {
+        for s in &states {
+            plan_to_goal(
+                &compiled,
+                &candidates,
+                s,
+                &task.goal,
+                &DijkstraConfig::default(),
+            );
+            plans += 1;
+        }
+    }
+    let dijkstra_per_s = per_second(plans, t);
+
+    println!(
+        "optimizer: {steps_per_s:.1} steps/s ({} steps, batch {} of {} pairs, vocabulary {} rows)",
+        report.steps,
+        stats.len().min(2048),
+        stats.len(),
+        report.vocabulary
+    );
+    println!(
+        "inference, one state x {mean_candidates:.0} candidate behaviours: burn {:.1} us, compiled {:.2} us, ratio {:.0}x (max |diff| {max_diff:.1e})",
+        burn_per_call * 1e6,
+        compiled_per_call * 1e6,
+        burn_per_call / compiled_per_call
+    );
+    println!(
+        "planner: MCTS {mcts_per_s:.0} decisions/s (16 simulations, depth 4), Dijkstra {dijkstra_per_s:.0} plans/s (at most 100 expansions)"
+    );
+
+    if o.run_frames > 0 {
+        let out = std::env::temp_dir().join(format!("mead-bench-{}", std::process::id()));
+        let config = ExperimentConfig::from_str_with(
+            &format!(
+                "name = \"bench\"\ntask = \"minihack/freeze-wand\"\nseeds = [0]\n[agent]\ntotal_frames = {}\n",
+                o.run_frames
+            ),
+            "bench",
+            &[],
+        )?;
+        let opts = RunOptions {
+            out: out.clone(),
+            existing: Existing::Restart,
+            progress: true,
+        };
+        let t = Instant::now();
+        run_seed(&config, 0, &opts)?;
+        let wall = t.elapsed().as_secs_f64();
+        let metrics = std::fs::read_to_string(out.join("bench/0/metrics.jsonl"))?;
+        let last = metrics.lines().last().unwrap_or_default().to_owned();
+        println!(
+            "full run: {} exploration frames + 100 evaluation episodes per 2500 frames, paper settings: {wall:.0}s wall-clock ({:.1} min)\n  last round: {last}",
+            o.run_frames,
+            wall / 60.0
+        );
+        let _ = std::fs::remove_dir_all(&out);
+    }
+    Ok(())
+}
