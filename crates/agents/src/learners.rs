@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use mead_abstraction::embedding::HashedTextEmbedder;
+use mead_abstraction::embedding::{HashedTextEmbedder, IdentityEmbedder};
 use mead_abstraction::{AbstractState, Identity, SuccessModel, TransitionStats};
 use mead_world_model::{AttentionConfig, AttentionModel, CompiledModel, NonParametric};
 
@@ -27,8 +27,19 @@ impl AttentionLearner {
         num_attributes: usize,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        let rho_epsilon = config.rho_epsilon;
         let embedder = Arc::new(HashedTextEmbedder::new(config.identity_dim));
+        Self::with_embedder(config, num_attributes, seed, embedder)
+    }
+
+    /// As [`new`](Self::new), with identity embeddings from `embedder` (its dimension must be
+    /// `config.identity_dim`).
+    pub fn with_embedder(
+        config: AttentionConfig,
+        num_attributes: usize,
+        seed: u64,
+        embedder: Arc<dyn IdentityEmbedder>,
+    ) -> Result<Self, AgentError> {
+        let rho_epsilon = config.rho_epsilon;
         let mut model = AttentionModel::new(config, num_attributes, embedder)
             .map_err(|e| AgentError::Model(e.to_string()))?;
         model.reset(seed);

@@ -8,7 +8,7 @@
 use mead_abstraction::{ObjectMap, rng::component_rng};
 use mead_agents::AttentionLearner;
 use mead_agents::MeadAgent;
-use mead_experiments::{ExperimentConfig, attention_config, mead_config};
+use mead_experiments::{ExperimentConfig, attention_config, identity_embedder, mead_config};
 use rand_chacha::rand_core::Rng as _;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -39,7 +39,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
             AttentionLearner::from_model(mead_world_model::AttentionModel::load(dir, embedder)?)
         }
-        _ => AttentionLearner::new(attention_config(&config.model), n_attr, seed)?,
+        _ => AttentionLearner::with_embedder(
+            attention_config(&config.model),
+            n_attr,
+            seed,
+            identity_embedder(&config.model),
+        )?,
     };
     let mut agent = MeadAgent::new(
         explore,
@@ -89,6 +94,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         .join(", ")
                 )
             });
+            if s.plan.is_none() && std::env::var_os("MEAD_TRACE_EXPLAIN").is_some() {
+                let cands = mead_abstraction::single_item_behaviours(&s.state, names.len());
+                let mut probs = Vec::new();
+                mead_abstraction::SuccessModel::success_probs(
+                    agent.learner().compiled(),
+                    &s.state,
+                    &cands,
+                    &mut probs,
+                );
+                let mut ranked: Vec<_> = cands.iter().zip(&probs).collect();
+                ranked.sort_by(|a, b| b.1.total_cmp(a.1));
+                for (b, p) in ranked.iter().take(8) {
+                    println!(
+                        "      f={p:.3} {} -> {}",
+                        item(b.item),
+                        names[b.to.0 as usize]
+                    );
+                }
+            }
             println!(
                 "{i:3} {{{}}}\n    plan {plan}\n    took {} -> {} : success {} frames {}",
                 state.join(", "),

@@ -127,6 +127,8 @@ pub struct ModelSection {
     pub identity: IdentityChoice,
     /// Identity embedding width.
     pub identity_dim: usize,
+    /// Weight of a description's last word in the text embedding (1: a plain mean).
+    pub identity_head_weight: f64,
     /// ε of the soft targets.
     pub rho_epsilon: f64,
 }
@@ -326,6 +328,9 @@ impl ExperimentConfig {
         }
         if !(a.episode_memory >= 0.0 && a.episode_memory.is_finite()) {
             return bad("agent.episode_memory", "must be a non-negative number");
+        }
+        if !(self.model.identity_head_weight > 0.0 && self.model.identity_head_weight.is_finite()) {
+            return bad("model.identity_head_weight", "must be a positive number");
         }
         if !(m.exploration >= 0.0 && m.exploration.is_finite()) {
             return bad("mcts.exploration", "must be a non-negative number");

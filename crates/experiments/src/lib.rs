@@ -26,7 +26,7 @@ mod error;
 mod folder;
 mod model;
 
-pub use model::attention_config;
+pub use model::{attention_config, identity_embedder};
 mod plot;
 mod run;
 

@@ -1,5 +1,8 @@
 //! The `[model]` section as the world model's config.
 
+use std::sync::Arc;
+
+use mead_abstraction::embedding::{HashedTextEmbedder, IdentityEmbedder};
 use mead_world_model::{AttentionConfig, IdentityEmbeddingKind};
 
 use crate::config::{IdentityChoice, ModelSection};
@@ -24,4 +27,9 @@ pub fn attention_config(m: &ModelSection) -> AttentionConfig {
         target_accuracy: m.target_accuracy,
         ..AttentionConfig::default()
     }
+}
+
+/// The text embedder of `[model]`: the hashed text embedding with its head-word weight.
+pub fn identity_embedder(m: &ModelSection) -> Arc<dyn IdentityEmbedder> {
+    Arc::new(HashedTextEmbedder::new(m.identity_dim).with_head_weight(m.identity_head_weight))
 }

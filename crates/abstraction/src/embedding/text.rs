@@ -69,7 +69,9 @@ pub fn vocabulary<'a>(descriptions: impl IntoIterator<Item = &'a str>) -> BTreeS
 ///    [`fnv1a64(key)`](crate::rng::fnv1a64).
 /// 3. The token's vector is ½·(word vector) + ½·(mean of its gram vectors): the word itself and
 ///    its spelling weigh equally. (Only the empty token has no 3-gram; it is its word vector.)
-/// 4. The description's vector is the mean of its tokens' vectors (repeats count).
+/// 4. The description's vector is the mean of its tokens' vectors (repeats count); with a
+///    [head weight](Self::with_head_weight) h ≠ 1 the last token counts h times (English
+///    compounds are head-final: "oak wand", "pair of jungle boots").
 /// 5. It is scaled so the root-mean-square of its components is 1 (L2 norm √dim), matching the
 ///    0/1 entries of [`attribute_one_hot`](super::attribute_one_hot).
 ///
@@ -80,6 +82,8 @@ pub fn vocabulary<'a>(descriptions: impl IntoIterator<Item = &'a str>) -> BTreeS
 pub struct HashedTextEmbedder {
     dim: usize,
     seed: u64,
+    /// The weight of the last token relative to the others, as a ratio (1: a plain mean).
+    head_weight_ppm: u64,
 }
 
 impl HashedTextEmbedder {
@@ -102,7 +106,32 @@ impl HashedTextEmbedder {
     /// If `dim` is 0.
     pub fn with_seed(dim: usize, seed: u64) -> Self {
         assert!(dim > 0, "a HashedTextEmbedder needs a positive dimension");
-        Self { dim, seed }
+        Self {
+            dim,
+            seed,
+            head_weight_ppm: 1_000_000,
+        }
+    }
+
+    /// The same embedder with the last token (the head noun of "oak wand") counting `weight`
+    /// times as much as each other token, so that "oak wand" lands nearer "ebony wand" than
+    /// the plain mean puts it. `weight` 1 is the plain mean.
+    ///
+    /// # Panics
+    ///
+    /// If `weight` is not positive and finite.
+    pub fn with_head_weight(mut self, weight: f64) -> Self {
+        assert!(
+            weight > 0.0 && weight.is_finite(),
+            "the head weight must be positive"
+        );
+        self.head_weight_ppm = (weight * 1e6).round() as u64;
+        self
+    }
+
+    /// The weight of the last token relative to the others.
+    pub fn head_weight(&self) -> f64 {
+        self.head_weight_ppm as f64 / 1e6
     }
 
     /// The seed of the random vectors.
@@ -123,9 +152,11 @@ impl IdentityEmbedder for HashedTextEmbedder {
 
     fn embed(&self, description: &str) -> Vec<f32> {
         let tokens = embedding_tokens(description);
-        let token_weight = 1.0 / tokens.len() as f64;
+        let head = self.head_weight();
+        let total = tokens.len() as f64 - 1.0 + head;
         let mut sum = vec![0.0f64; self.dim];
-        for token in &tokens {
+        for (i, token) in tokens.iter().enumerate() {
+            let token_weight = if i + 1 == tokens.len() { head } else { 1.0 } / total;
             let grams = char_trigrams(token);
             let (word_weight, gram_weight) = if grams.is_empty() {
                 (1.0, 0.0)
@@ -169,6 +200,41 @@ mod tests {
             .sum();
         let norm = |v: &[f32]| v.iter().map(|&x| f64::from(x).powi(2)).sum::<f64>().sqrt();
         dot / (norm(a) * norm(b))
+    }
+
+    #[test]
+    fn a_head_weight_pulls_descriptions_with_the_same_noun_together() {
+        let plain = HashedTextEmbedder::new(300);
+        let headed = HashedTextEmbedder::new(300).with_head_weight(3.0);
+        let near = |e: &HashedTextEmbedder| cosine(&e.embed("oak wand"), &e.embed("ebony wand"));
+        let far = |e: &HashedTextEmbedder| cosine(&e.embed("oak wand"), &e.embed("oak ring"));
+        assert!(
+            near(&headed) > near(&plain) + 0.2,
+            "{} {}",
+            near(&headed),
+            near(&plain)
+        );
+        assert!(
+            far(&headed) < far(&plain),
+            "{} {}",
+            far(&headed),
+            far(&plain)
+        );
+        assert_eq!(
+            HashedTextEmbedder::new(8)
+                .with_head_weight(1.0)
+                .embed("oak wand"),
+            plain_first8()
+        );
+        assert_eq!(
+            headed.embed("wand"),
+            plain.embed("wand"),
+            "one token: no change"
+        );
+    }
+
+    fn plain_first8() -> Vec<f32> {
+        HashedTextEmbedder::new(8).embed("oak wand")
     }
 
     #[test]
