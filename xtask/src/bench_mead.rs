@@ -63,7 +63,8 @@ pub fn run(o: &Options) -> Result<()> {
     let task = mead_envs::lookup("minihack/freeze-wand")?;
     println!("bench mead: minihack/freeze-wand, the paper's hyper-parameters");
 
-    // Data: exploration with MCTS over the count model (no burn involved).
+    // Data: exploration over the count model (no burn involved; before its first fit every
+    // f is 0.5, so MCTS has no valid edge and picks random candidates).
     let config = MeadConfig {
         total_frames: o.data_frames,
         frames_per_round: o.data_frames,
@@ -90,22 +91,21 @@ pub fn run(o: &Options) -> Result<()> {
     let behaviours = abmdp.behaviours();
     let candidates = |x: &AbstractState| behaviours.candidates(x);
     println!(
-        "data: {} frames, {} transitions, {} unique (X, b) pairs, collected in {collect:.1}s ({:.0} frames/s with MCTS decisions)",
+        "data: {} frames, {} transitions, {} unique (X, b) pairs, collected in {collect:.1}s ({:.0} frames/s)",
         o.data_frames,
         stats.transitions(),
         stats.len(),
         o.data_frames as f64 / collect
     );
 
-    // Optimizer steps/s (pair-table training, batch up to 2048).
+    // Optimizer steps/s: a paper fit (weights reset, at least 2500 steps of the pair-table
+    // form, batches of up to 2048 pairs) on the data, then `o.steps` more steps timed alone.
     let mut model = AttentionModel::new(
         AttentionConfig::default(),
         map.attributes().len(),
-        Arc::new(HashedTextEmbedder::new(
-            AttentionConfig::default().identity_dim,
-        )),
+        Arc::new(HashedTextEmbedder::new(AttentionConfig::default().identity_dim).with_head_weight(3.0)),
     )?;
-    model.reset(1);
+    let fit = model.fit(&stats, &describe, 1)?;
     let t = Instant::now();
     let report = model.train_steps(&stats, &describe, o.steps, 3)?;
     let steps_per_s = per_second(report.steps, t);
@@ -145,7 +145,19 @@ pub fn run(o: &Options) -> Result<()> {
         }
     }
 
-    // Planner decisions/s with the compiled model.
+    // Planner decisions/s with the compiled model, on the states where it sees at least one
+    // valid edge (f > 0.5: the search has something to expand).
+    let states: Vec<AbstractState> = states
+        .into_iter()
+        .filter(|s| {
+            let c = behaviours.candidates(s);
+            compiled.success_probs(s, &c, &mut out);
+            out.iter().any(|&p| p > 0.5)
+        })
+        .collect();
+    if states.is_empty() {
+        bail!("no state of the data has a valid edge under the fitted model");
+    }
     let mut mcts = Mcts::new(MctsConfig::default(), 5);
     let t = Instant::now();
     let mut decisions = 0;
@@ -173,7 +185,10 @@ pub fn run(o: &Options) -> Result<()> {
     let dijkstra_per_s = per_second(plans, t);
 
     println!(
-        "optimizer: {steps_per_s:.1} steps/s ({} steps, batch {} of {} pairs, vocabulary {} rows)",
+        "fit: {} steps to accuracy {:.3} in {:.1}s; optimizer {steps_per_s:.1} steps/s ({} more steps, batch {} of {} pairs, vocabulary {} rows)",
+        fit.steps,
+        fit.accuracy,
+        fit.seconds,
         report.steps,
         stats.len().min(2048),
         stats.len(),
@@ -186,7 +201,8 @@ pub fn run(o: &Options) -> Result<()> {
         burn_per_call / compiled_per_call
     );
     println!(
-        "planner: MCTS {mcts_per_s:.0} decisions/s (16 simulations, depth 4), Dijkstra {dijkstra_per_s:.0} plans/s (at most 100 expansions)"
+        "planner, on {} data states with a valid edge: MCTS {mcts_per_s:.0} decisions/s (16 simulations, depth 4), Dijkstra {dijkstra_per_s:.0} plans/s (at most 100 expansions)",
+        states.len()
     );
 
     if o.run_frames > 0 {
