@@ -103,7 +103,9 @@ pub fn run(o: &Options) -> Result<()> {
     let mut model = AttentionModel::new(
         AttentionConfig::default(),
         map.attributes().len(),
-        Arc::new(HashedTextEmbedder::new(AttentionConfig::default().identity_dim).with_head_weight(3.0)),
+        Arc::new(
+            HashedTextEmbedder::new(AttentionConfig::default().identity_dim).with_head_weight(3.0),
+        ),
     )?;
     let fit = model.fit(&stats, &describe, 1)?;
     let t = Instant::now();

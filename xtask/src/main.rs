@@ -4,6 +4,7 @@
 //! - `experiment <config.toml> [--seeds 0,1,2] [--set key=value ...] [--resume | --restart]
 //!   [--out runs] [--jobs N]`: MEAD on a task, one process per seed, into
 //!   `runs/<name>/<seed>/`, then the learning curve across seeds.
+//! - `report <runs/name> ...`: final success (mean ± 95% CI), frames to 0.8 and 0.9.
 //! - `bench mead [--run-frames N] [--data-frames N] [--steps N]`: MEAD's costs with the
 //!   paper's settings (optimizer steps/s, planner decisions/s, compiled vs burn inference,
 //!   one 50k-frame run).
@@ -32,6 +33,9 @@ commands:
       metrics.jsonl, timing.jsonl, episodes.csv, world_graph.dot), then
       runs/<name>/learning_curve.svg. An existing run folder is refused unless --resume
       (replay and continue) or --restart (delete and rerun). Logs: RUST_LOG=info.
+  report <runs/name> [<runs/name> ...]
+      the final success of each experiment across its seeds (mean ± 95% CI), the frames at
+      which the mean curve first reaches 0.8 and 0.9, and the valid transitions discovered
   bench mead [--run-frames N] [--data-frames N] [--steps N]
       MEAD's costs on Freeze-Wand with the paper's settings: optimizer steps/s, planner
       decisions/s, compiled model against burn inference, and the wall-clock of one
@@ -65,6 +69,14 @@ fn main() -> Result<()> {
     {
         ["experiment", ..] => experiment::run(&args[1..]),
         ["__run-seed", ..] => experiment::run_one(&args[1..]),
+        ["report", dirs @ ..] if !dirs.is_empty() => {
+            let summaries = dirs
+                .iter()
+                .map(|d| mead_experiments::summarize(d.as_ref()))
+                .collect::<Result<Vec<_>, _>>()?;
+            print!("{}", mead_experiments::report_table(&summaries));
+            Ok(())
+        }
         ["bench", "envs", ..] => {
             let options = bench_envs::Options::parse(&args[2..])?;
             bench_envs::run(&root(), &options)

@@ -28,6 +28,7 @@ mod model;
 
 pub use model::{attention_config, identity_embedder};
 mod plot;
+mod report;
 mod run;
 
 pub use config::{
@@ -40,6 +41,7 @@ pub use folder::{
     METRICS_FILE, RunFolder, TIMING_FILE,
 };
 pub use plot::{Curve, learning_curve_svg, mean_and_ci};
+pub use report::{Summary, report_table, summarize};
 pub use run::{
     CURVE_FILE, MetricsLine, RunOptions, learner, mead_config, read_curve, run_experiment,
     run_seed, write_learning_curve,
