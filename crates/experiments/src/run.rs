@@ -115,10 +115,11 @@ pub fn learner(
     Ok(match config.agent.model {
         ModelKind::Count => Box::new(CountLearner::new(config.count.rho_epsilon)),
         ModelKind::Attention => Box::new(
-            AttentionLearner::new(
+            AttentionLearner::with_embedder(
                 crate::model::attention_config(&config.model),
                 num_attributes,
                 seed,
+                crate::model::identity_embedder(&config.model),
             )
             .map_err(|e| ExperimentError::Agent(e.to_string()))?,
         ),
