@@ -14,7 +14,12 @@ import gymnasium as gym
 import minihack  # noqa: F401
 import numpy as np
 
-import mead_envs  # noqa: F401  (registers MEAD-Sandbox-v0 and MEAD-LevitateFreeze-v0; beside this file)
+import os
+import sys
+
+# MEAD-Sandbox-v0 and MEAD-LevitateFreeze-v0 are registered by the crate's own module.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "crates", "envs", "python"))
+import mead_envs  # noqa: E402,F401
 
 KEYS = ["glyphs", "blstats", "message", "inv_glyphs", "inv_letters", "inv_oclasses", "inv_strs"]
 USE = {"boots": "Wf", "potion": "qf", "ring": "Pfr", "wand": "zfu", "horn": "afyu"}

@@ -72,7 +72,14 @@ pub enum EnvError {
     /// `step` was called before the first `reset`.
     #[error("the environment has not been reset; call reset before step")]
     NotReset,
-    /// An environment-specific failure (a dead bridge process, a protocol error, ...).
+    /// The episode was lost (e.g. the process running the real game died) and the environment
+    /// is usable again after a `reset`; agents discard the episode and go on.
+    #[error("the episode was interrupted ({reason}); reset to start a new one")]
+    Interrupted {
+        /// What happened.
+        reason: String,
+    },
+    /// An environment-specific failure (a bridge that cannot start, a protocol error, ...).
     #[error("{context}: {source}")]
     Backend {
         /// What the environment was doing.

@@ -2,7 +2,9 @@
 //!
 //! [`minihack`] holds a pure-Rust port of the MiniHack skill tasks that reproduces the
 //! measured behaviour of the real game (NetHack 3.6.6 through NLE) and returns the same
-//! NLE-shaped observation.
+//! NLE-shaped observation, and a bridge that drives the real game through Python. The
+//! [`registry`] names every task (`minihack/freeze-wand`, `minihack-real/freeze-wand`, ...)
+//! with its environment, abstraction and goal.
 //!
 //! ```
 //! use mead_abstraction::Env;

@@ -7,7 +7,8 @@ use thiserror::Error;
 use crate::minihack::behaviours::MiniHackBehaviours;
 use crate::minihack::glyphs::AGENT;
 use crate::minihack::map::{MiniHackMap, attr};
-use crate::minihack::{LiteEnv, Task};
+use crate::minihack::nle::{BridgeError, NleConfig, NleEnv};
+use crate::minihack::{LiteEnv, MiniHackEnv, Task};
 
 /// The low-level environment of a registered task.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -15,6 +16,8 @@ use crate::minihack::{LiteEnv, Task};
 pub enum EnvKind {
     /// The pure-Rust MiniHack port.
     MiniHackLite(Task),
+    /// The real MiniHack through the Python bridge.
+    MiniHackReal(Task),
 }
 
 /// The abstraction (object map M and behaviours π_b) of a registered task.
@@ -38,8 +41,8 @@ pub struct TaskSpec {
     pub goal: Goal,
 }
 
-/// A lite MiniHack task wrapped as an Ab-MDP with the hand-crafted abstraction.
-pub type MiniHackLiteAbMdp = AbMdp<LiteEnv, MiniHackMap, MiniHackBehaviours>;
+/// A MiniHack task (lite or real) wrapped as an Ab-MDP with the hand-crafted abstraction.
+pub type MiniHackAbMdp = AbMdp<MiniHackEnv, MiniHackMap, MiniHackBehaviours>;
 
 /// Why the registry refused.
 #[derive(Debug, Error)]
@@ -56,6 +59,9 @@ pub enum RegistryError {
     /// Building the Ab-MDP failed.
     #[error(transparent)]
     AbMdp(#[from] AbMdpError),
+    /// The real game could not be started.
+    #[error("starting the real MiniHack: {0}")]
+    Bridge(#[from] BridgeError),
 }
 
 fn agent(attribute: Attribute) -> Goal {
@@ -73,17 +79,22 @@ fn minihack_goal(task: Task) -> Goal {
     }
 }
 
-/// Every registered task, in a fixed order.
+/// Every registered task, in a fixed order: `minihack/<task>` (the lite port), then
+/// `minihack-real/<task>` (the real game through the bridge).
 pub fn tasks() -> Vec<TaskSpec> {
-    Task::ALL
-        .into_iter()
-        .map(|task| TaskSpec {
-            id: format!("minihack/{}", task.slug()),
-            env: EnvKind::MiniHackLite(task),
-            abstraction: AbstractionKind::MiniHackScripted,
-            goal: minihack_goal(task),
-        })
-        .collect()
+    let lite = Task::ALL.into_iter().map(|task| TaskSpec {
+        id: format!("minihack/{}", task.slug()),
+        env: EnvKind::MiniHackLite(task),
+        abstraction: AbstractionKind::MiniHackScripted,
+        goal: minihack_goal(task),
+    });
+    let real = Task::ALL.into_iter().map(|task| TaskSpec {
+        id: format!("minihack-real/{}", task.slug()),
+        env: EnvKind::MiniHackReal(task),
+        abstraction: AbstractionKind::MiniHackScripted,
+        goal: minihack_goal(task),
+    });
+    lite.chain(real).collect()
 }
 
 /// The task with this id.
@@ -103,23 +114,39 @@ pub fn lookup(id: &str) -> Result<TaskSpec, RegistryError> {
 }
 
 impl TaskSpec {
-    /// The lite MiniHack task behind this spec.
+    /// The MiniHack task behind this spec.
     pub fn minihack_task(&self) -> Task {
         match self.env {
-            EnvKind::MiniHackLite(task) => task,
+            EnvKind::MiniHackLite(task) | EnvKind::MiniHackReal(task) => task,
         }
     }
 
+    /// Whether the task runs the real game.
+    pub fn is_real(&self) -> bool {
+        matches!(self.env, EnvKind::MiniHackReal(_))
+    }
+
     /// The task as an Ab-MDP: the environment, the object map, and the behaviours with their
-    /// random stream seeded from `behaviour_seed`; `k` is the unchanged-steps limit.
-    pub fn make_abmdp(
+    /// random stream seeded from `behaviour_seed`; `k` is the unchanged-steps limit. A real
+    /// task starts its bridge with the default [`NleConfig`].
+    pub fn make_abmdp(&self, behaviour_seed: u64, k: u32) -> Result<MiniHackAbMdp, RegistryError> {
+        self.make_abmdp_with(behaviour_seed, k, &NleConfig::default())
+    }
+
+    /// As [`make_abmdp`](Self::make_abmdp), with the bridge settings of a real task.
+    pub fn make_abmdp_with(
         &self,
         behaviour_seed: u64,
         k: u32,
-    ) -> Result<MiniHackLiteAbMdp, RegistryError> {
+        bridge: &NleConfig,
+    ) -> Result<MiniHackAbMdp, RegistryError> {
         let task = self.minihack_task();
+        let env = match self.env {
+            EnvKind::MiniHackLite(_) => MiniHackEnv::Lite(LiteEnv::new(task)),
+            EnvKind::MiniHackReal(_) => MiniHackEnv::Real(NleEnv::new(task, bridge.clone())?),
+        };
         Ok(AbMdp::new(
-            LiteEnv::new(task),
+            env,
             MiniHackMap::new(task),
             MiniHackBehaviours::new(task, behaviour_seed),
             k,
@@ -134,7 +161,8 @@ mod tests {
     #[test]
     fn every_minihack_task_is_registered_by_slug() {
         let ids: Vec<String> = tasks().into_iter().map(|t| t.id).collect();
-        assert_eq!(ids.len(), 8);
+        assert_eq!(ids.len(), 16);
+        assert!(ids.contains(&"minihack-real/freeze-wand".to_owned()));
         assert!(ids.contains(&"minihack/freeze-wand".to_owned()));
         assert_eq!(
             lookup("minihack/sandbox").unwrap().minihack_task(),

@@ -1,19 +1,23 @@
 //! The MiniHack skill tasks: the observation type, the tasks, and the lite port.
 //!
-//! The real game (NLE) and the lite port produce the same [`NleObs`], so one object map and
-//! one set of scripted behaviours drive both.
+//! The real game ([`nle`], through a Python bridge) and the lite port ([`lite`]) produce the
+//! same [`NleObs`], so one object map and one set of scripted behaviours drive both;
+//! [`MiniHackEnv`] is either.
 
 pub mod behaviours;
+mod env;
 pub mod expert;
 pub mod glyphs;
 pub mod lite;
 pub mod map;
+pub mod nle;
 pub mod obs;
 pub mod parity;
 pub mod rollout;
 pub mod task;
 
 pub use behaviours::MiniHackBehaviours;
+pub use env::MiniHackEnv;
 pub use lite::LiteEnv;
 pub use map::MiniHackMap;
 pub use obs::{EndStatus, NleInfo, NleObs};
