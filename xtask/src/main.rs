@@ -4,6 +4,7 @@
 //! - `experiment <config.toml> [--seeds 0,1,2] [--set key=value ...] [--resume | --restart]
 //!   [--out runs] [--jobs N]`: MEAD on a task, one process per seed, into
 //!   `runs/<name>/<seed>/`, then the learning curve across seeds.
+//! - `setup-minihack [--python P]`: the project's Python environment for the real MiniHack.
 //! - `report <runs/name> ...`: final success (mean ± 95% CI), frames to 0.8 and 0.9.
 //! - `bench mead [--run-frames N] [--data-frames N] [--steps N]`: MEAD's costs with the
 //!   paper's settings (optimizer steps/s, planner decisions/s, compiled vs burn inference,
@@ -16,6 +17,7 @@
 mod bench_envs;
 mod bench_mead;
 mod experiment;
+mod setup_minihack;
 
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
@@ -33,6 +35,9 @@ commands:
       metrics.jsonl, timing.jsonl, episodes.csv, world_graph.dot), then
       runs/<name>/learning_curve.svg. An existing run folder is refused unless --resume
       (replay and continue) or --restart (delete and rerun). Logs: RUST_LOG=info.
+  setup-minihack [--python <python3>]
+      creates .venv-minihack in the project with the pinned nle, minihack and gymnasium,
+      and checks that every real task starts (the bridge then finds it by itself)
   report <runs/name> [<runs/name> ...]
       the final success of each experiment across its seeds (mean ± 95% CI), the frames at
       which the mean curve first reaches 0.8 and 0.9, and the valid transitions discovered
@@ -69,6 +74,14 @@ fn main() -> Result<()> {
     {
         ["experiment", ..] => experiment::run(&args[1..]),
         ["__run-seed", ..] => experiment::run_one(&args[1..]),
+        ["setup-minihack", rest @ ..] => {
+            let python = match rest {
+                [] => "python3",
+                ["--python", p] => p,
+                _ => bail!("usage: cargo xtask setup-minihack [--python <python3.11>]"),
+            };
+            setup_minihack::setup(&root(), python)
+        }
         ["report", dirs @ ..] if !dirs.is_empty() => {
             let summaries = dirs
                 .iter()

@@ -74,6 +74,33 @@ impl TransitionStats {
         self.transitions += 1;
     }
 
+    /// Takes back one recorded transition (e.g. of an episode that was lost midway). A pair
+    /// left with no transition is removed; the others keep their first-seen order. Returns
+    /// false, changing nothing, when no such transition was recorded.
+    pub fn forget(&mut self, state: &AbstractState, behaviour: &Behaviour, success: bool) -> bool {
+        let key = (state.clone(), *behaviour);
+        let Some(&at) = self.index.get(&key) else {
+            return false;
+        };
+        let counts = &mut self.entries[at].counts;
+        if counts.total == 0 || (success && counts.successes == 0) {
+            return false;
+        }
+        counts.total -= 1;
+        counts.successes -= u64::from(success);
+        self.transitions -= 1;
+        if counts.total == 0 {
+            self.entries.remove(at);
+            self.index.remove(&key);
+            for slot in self.index.values_mut() {
+                if *slot > at {
+                    *slot -= 1;
+                }
+            }
+        }
+        true
+    }
+
     /// The counts of (state, behaviour); zero when never seen.
     pub fn counts(&self, state: &AbstractState, behaviour: &Behaviour) -> Counts {
         // The key is looked up by value; cloning the state is the price of a std HashMap key.
@@ -139,6 +166,34 @@ mod tests {
         assert!((rho - (2.001 / 3.002)).abs() < 1e-12);
         assert_eq!(stats.visits(&x, &b), 3);
         assert_eq!(stats.transitions(), 3);
+    }
+
+    #[test]
+    fn forgetting_takes_a_transition_back() {
+        let mut stats = TransitionStats::new();
+        let (x, b) = pair(1);
+        let (y, c) = pair(2);
+        stats.record(&x, &b, true);
+        stats.record(&y, &c, false);
+        stats.record(&x, &b, false);
+        assert!(stats.forget(&x, &b, false));
+        assert_eq!(
+            stats.counts(&x, &b),
+            Counts {
+                successes: 1,
+                total: 1
+            }
+        );
+        assert!(
+            !stats.forget(&y, &c, true),
+            "no success of (y, c) was recorded"
+        );
+        assert!(stats.forget(&x, &b, true));
+        assert_eq!(stats.len(), 1);
+        assert_eq!(stats.entries()[0].behaviour, c);
+        assert_eq!(stats.counts(&y, &c).total, 1);
+        assert_eq!(stats.transitions(), 1);
+        assert!(!stats.forget(&x, &b, true));
     }
 
     #[test]

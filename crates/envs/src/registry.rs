@@ -142,7 +142,7 @@ impl TaskSpec {
     ) -> Result<MiniHackAbMdp, RegistryError> {
         let task = self.minihack_task();
         let env = match self.env {
-            EnvKind::MiniHackLite(_) => MiniHackEnv::Lite(LiteEnv::new(task)),
+            EnvKind::MiniHackLite(_) => MiniHackEnv::Lite(Box::new(LiteEnv::new(task))),
             EnvKind::MiniHackReal(_) => MiniHackEnv::Real(NleEnv::new(task, bridge.clone())?),
         };
         Ok(AbMdp::new(

@@ -11,7 +11,7 @@ use super::task::Task;
 #[derive(Debug)]
 pub enum MiniHackEnv {
     /// The pure-Rust port.
-    Lite(LiteEnv),
+    Lite(Box<LiteEnv>),
     /// The real game through the bridge.
     Real(NleEnv),
 }
