@@ -15,6 +15,14 @@ pub enum AgentError {
     /// A state offered no behaviour at all.
     #[error("no candidate behaviour in state {0}")]
     NoCandidates(String),
+    /// The environment lost this many episodes in a row: it is failing, not flaking.
+    #[error("the environment lost {episodes} episodes in a row; giving up (last: {last})")]
+    Interrupted {
+        /// Episodes lost in a row.
+        episodes: u32,
+        /// The last loss.
+        last: String,
+    },
     /// The world model failed.
     #[error("world model: {0}")]
     Model(String),

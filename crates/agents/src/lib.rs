@@ -50,5 +50,7 @@ pub use error::AgentError;
 pub use explorer::{Explorer, ExplorerKind};
 pub use learner::{FitSummary, Learner, accuracy};
 pub use learners::{AttentionLearner, CountLearner};
-pub use mead::{EvalEpisode, MeadAgent, MeadConfig, RoundReport, TraceStep};
+pub use mead::{
+    EvalEpisode, MAX_CONSECUTIVE_INTERRUPTIONS, MeadAgent, MeadConfig, RoundReport, TraceStep,
+};
 pub use memory::{Corrected, EpisodeMemory};

@@ -5,8 +5,8 @@ use std::collections::BTreeSet;
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
 use mead_abstraction::{
-    AbMdp, AbstractState, Attribute, Behaviour, Behaviours, Env, Goal, Identity, ObjectMap,
-    TransitionStats,
+    AbMdp, AbMdpError, AbstractState, Attribute, Behaviour, Behaviours, Env, EnvError, Goal,
+    Identity, ObjectMap, TransitionStats,
 };
 use mead_planners::{DijkstraConfig, plan_to_goal};
 use rand_chacha::rand_core::Rng as _;
@@ -16,6 +16,10 @@ use crate::AgentError;
 use crate::explorer::{Explorer, ExplorerKind};
 use crate::learner::{FitSummary, Learner};
 use crate::memory::EpisodeMemory;
+
+/// Episodes lost in a row (see [`EnvError::Interrupted`]) after which the agent stops: the
+/// environment is failing every time, not now and then.
+pub const MAX_CONSECUTIVE_INTERRUPTIONS: u32 = 5;
 
 /// The agent's schedule and planners.
 #[derive(Clone, Debug)]
@@ -77,8 +81,12 @@ pub struct RoundReport {
     pub pairs: usize,
     /// Abstract transitions in the data (T).
     pub transitions: u64,
-    /// Exploration episodes started so far.
+    /// Exploration episodes started so far (lost ones not included).
     pub explore_episodes: u64,
+    /// Episodes, exploration and evaluation, lost to the environment so far
+    /// ([`EnvError::Interrupted`], e.g. the real game's process crashed) and discarded.
+    #[serde(default)]
+    pub interrupted_episodes: u64,
     /// The evaluation episodes of this round.
     pub episodes: Vec<EvalEpisode>,
 }
@@ -112,6 +120,9 @@ pub struct MeadAgent<E, M, B, L> {
     fallback: ComponentRng,
     memory: EpisodeMemory,
     explore_live: bool,
+    /// What the live exploration episode added, to take back if it is lost.
+    explore_log: ExploreLog,
+    interrupted_episodes: u64,
     frames: u64,
     eval_frames: u64,
     explore_episodes: u64,
@@ -155,6 +166,8 @@ where
             fallback: component_rng(seed, "eval-fallback"),
             memory: EpisodeMemory::default(),
             explore_live: false,
+            explore_log: ExploreLog::default(),
+            interrupted_episodes: 0,
             frames: 0,
             eval_frames: 0,
             explore_episodes: 0,
@@ -190,8 +203,22 @@ where
     /// The abstract state the evaluation episodes start from, for a fresh seed (used to draw
     /// the learned world graph).
     pub fn sample_start(&mut self) -> Result<AbstractState, AgentError> {
-        let seed = self.eval_seeds.next_u64();
-        Ok(self.eval.reset(seed)?.clone())
+        let mut lost_in_a_row = 0;
+        loop {
+            let seed = self.eval_seeds.next_u64();
+            match self.eval.reset(seed) {
+                Ok(state) => return Ok(state.clone()),
+                Err(e) => {
+                    let e = AgentError::from(e);
+                    if !is_interrupted(&e) {
+                        return Err(e);
+                    }
+                    self.interrupted_episodes += 1;
+                    lost_in_a_row += 1;
+                    check_lost(lost_in_a_row, &e)?;
+                }
+            }
+        }
     }
 
     /// Plays one evaluation episode from `seed` and returns every abstract step with the plan
@@ -259,6 +286,7 @@ where
             pairs: self.stats.len(),
             transitions: self.stats.transitions(),
             explore_episodes: self.explore_episodes,
+            interrupted_episodes: self.interrupted_episodes,
             episodes,
         })
     }
@@ -269,40 +297,87 @@ where
 
     /// Explores until `budget` more frames are collected (finishing the abstract step that
     /// crosses it).
+    ///
+    /// An episode the environment loses ([`EnvError::Interrupted`]) is discarded: its
+    /// transitions, discoveries and frames are taken back, it is counted in
+    /// `interrupted_episodes`, and a new episode starts.
     fn collect(&mut self, budget: u64) -> Result<(), AgentError> {
         let target = self.frames + budget;
+        let mut lost_in_a_row = 0;
         while self.frames < target {
-            if !self.explore_live {
-                let seed = self.explore_seeds.next_u64();
-                self.explore.reset(seed)?;
-                self.explore_live = true;
-                self.explore_episodes += 1;
-            }
-            let state = self.explore.state().clone();
-            {
-                let map = self.explore.map();
-                self.learner.prepare(&state, &Self::describe(map));
-            }
-            let behaviours = self.explore.behaviours();
-            let candidates = |x: &AbstractState| behaviours.candidates(x);
-            let Some(b) =
-                self.explorer
-                    .choose(self.learner.model(), &candidates, &self.stats, &state)
-            else {
-                return Err(AgentError::NoCandidates(state.to_string()));
-            };
-            let out = self.explore.step(&b)?;
-            self.stats.record(&state, &b, out.success);
-            if out.success {
-                self.discovered
-                    .insert((b.item.identity, b.item.attribute, b.to));
-            }
-            self.frames += u64::from(out.frames);
-            if out.done() {
-                self.explore_live = false;
+            match self.explore_step() {
+                Ok(()) => {
+                    if !self.explore_live {
+                        lost_in_a_row = 0;
+                    }
+                }
+                Err(e) if is_interrupted(&e) => {
+                    self.discard_explore_episode();
+                    lost_in_a_row += 1;
+                    check_lost(lost_in_a_row, &e)?;
+                }
+                Err(e) => return Err(e),
             }
         }
         Ok(())
+    }
+
+    /// One abstract step of exploration, starting an episode first if none is live.
+    fn explore_step(&mut self) -> Result<(), AgentError> {
+        if !self.explore_live {
+            let seed = self.explore_seeds.next_u64();
+            self.explore_log = ExploreLog::default();
+            self.explore_live = true;
+            self.explore_episodes += 1;
+            self.explore.reset(seed)?;
+        }
+        let state = self.explore.state().clone();
+        {
+            let map = self.explore.map();
+            self.learner.prepare(&state, &Self::describe(map));
+        }
+        let behaviours = self.explore.behaviours();
+        let candidates = |x: &AbstractState| behaviours.candidates(x);
+        let Some(b) = self
+            .explorer
+            .choose(self.learner.model(), &candidates, &self.stats, &state)
+        else {
+            return Err(AgentError::NoCandidates(state.to_string()));
+        };
+        let out = self.explore.step(&b)?;
+        self.stats.record(&state, &b, out.success);
+        if out.success
+            && self
+                .discovered
+                .insert((b.item.identity, b.item.attribute, b.to))
+        {
+            self.explore_log
+                .discovered
+                .push((b.item.identity, b.item.attribute, b.to));
+        }
+        self.explore_log
+            .transitions
+            .push((state, b, out.success, out.frames));
+        self.frames += u64::from(out.frames);
+        if out.done() {
+            self.explore_live = false;
+        }
+        Ok(())
+    }
+
+    /// Takes back everything the live exploration episode added.
+    fn discard_explore_episode(&mut self) {
+        let log = std::mem::take(&mut self.explore_log);
+        for (state, b, success, frames) in &log.transitions {
+            self.stats.forget(state, b, *success);
+            self.frames -= u64::from(*frames);
+        }
+        for triple in &log.discovered {
+            self.discovered.remove(triple);
+        }
+        self.explore_live = false;
+        self.explore_episodes -= 1;
+        self.interrupted_episodes += 1;
     }
 
     fn fit(&mut self) -> Result<FitSummary, AgentError> {
@@ -311,38 +386,55 @@ where
         self.learner.fit(&self.stats, &Self::describe(map), seed)
     }
 
-    /// Evaluation: fresh episodes, Dijkstra to the goal after every abstract step.
+    /// Evaluation: fresh episodes, Dijkstra to the goal after every abstract step. An episode
+    /// the environment loses is discarded, counted, and replaced by one from a new seed.
     fn evaluate(&mut self) -> Result<Vec<EvalEpisode>, AgentError> {
         let mut episodes = Vec::with_capacity(self.config.eval_episodes);
-        for _ in 0..self.config.eval_episodes {
+        let mut lost_in_a_row = 0;
+        while episodes.len() < self.config.eval_episodes {
             let seed = self.eval_seeds.next_u64();
-            let mut state = self.eval.reset(seed)?.clone();
-            self.memory.clear();
-            let mut ep = EvalEpisode {
-                seed,
-                success: false,
-                ret: 0.0,
-                frames: 0,
-                abstract_steps: 0,
-                unplanned_steps: 0,
-            };
-            loop {
-                let b = self.plan_step(&state, &mut ep.unplanned_steps)?;
-                let out = self.eval.step(&b)?;
-                self.memory.record(&state, &b, out.success);
-                ep.ret += out.reward;
-                ep.frames += out.frames;
-                ep.abstract_steps += 1;
-                state = out.next;
-                if out.terminated || out.truncated {
-                    ep.success = out.reward > 0.5;
-                    break;
+            match self.eval_episode(seed) {
+                Ok(ep) => {
+                    lost_in_a_row = 0;
+                    self.eval_frames += u64::from(ep.frames);
+                    episodes.push(ep);
                 }
+                Err(e) if is_interrupted(&e) => {
+                    self.interrupted_episodes += 1;
+                    lost_in_a_row += 1;
+                    check_lost(lost_in_a_row, &e)?;
+                }
+                Err(e) => return Err(e),
             }
-            self.eval_frames += u64::from(ep.frames);
-            episodes.push(ep);
         }
         Ok(episodes)
+    }
+
+    /// One evaluation episode from `seed`.
+    fn eval_episode(&mut self, seed: u64) -> Result<EvalEpisode, AgentError> {
+        let mut state = self.eval.reset(seed)?.clone();
+        self.memory.clear();
+        let mut ep = EvalEpisode {
+            seed,
+            success: false,
+            ret: 0.0,
+            frames: 0,
+            abstract_steps: 0,
+            unplanned_steps: 0,
+        };
+        loop {
+            let b = self.plan_step(&state, &mut ep.unplanned_steps)?;
+            let out = self.eval.step(&b)?;
+            self.memory.record(&state, &b, out.success);
+            ep.ret += out.reward;
+            ep.frames += out.frames;
+            ep.abstract_steps += 1;
+            state = out.next;
+            if out.terminated || out.truncated {
+                ep.success = out.reward > 0.5;
+                return Ok(ep);
+            }
+        }
     }
 
     /// The first behaviour of Dijkstra's best plan to the goal, or a random candidate.
@@ -377,4 +469,32 @@ where
         }
         Ok(all[below(&mut self.fallback, all.len() as u32) as usize])
     }
+}
+
+/// What the live exploration episode added to the agent's data.
+#[derive(Debug, Default)]
+struct ExploreLog {
+    /// (X, b, success, frames) of every abstract step.
+    transitions: Vec<(AbstractState, Behaviour, bool, u32)>,
+    /// Valid transitions this episode discovered first.
+    discovered: Vec<(Identity, Attribute, Attribute)>,
+}
+
+/// Whether the environment lost the episode (and is usable after a reset).
+fn is_interrupted(e: &AgentError) -> bool {
+    matches!(
+        e,
+        AgentError::AbMdp(AbMdpError::Env(EnvError::Interrupted { .. }))
+    )
+}
+
+/// Gives up once [`MAX_CONSECUTIVE_INTERRUPTIONS`] episodes in a row were lost.
+fn check_lost(lost_in_a_row: u32, last: &AgentError) -> Result<(), AgentError> {
+    if lost_in_a_row >= MAX_CONSECUTIVE_INTERRUPTIONS {
+        return Err(AgentError::Interrupted {
+            episodes: lost_in_a_row,
+            last: last.to_string(),
+        });
+    }
+    Ok(())
 }

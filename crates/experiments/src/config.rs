@@ -33,6 +33,8 @@ pub struct ExperimentConfig {
     pub count: CountSection,
     /// What is written besides the metrics.
     pub output: OutputSection,
+    /// The real game's bridge (the `minihack-real/...` tasks).
+    pub env: EnvSection,
 }
 
 /// `[agent]`.
@@ -159,6 +161,30 @@ pub struct OutputSection {
     pub graph_threshold: f64,
     /// World-graph size limit.
     pub graph_max_nodes: usize,
+}
+
+/// `[env]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvSection {
+    /// The Python with `nle` and `minihack`; empty finds one.
+    pub python: String,
+    /// Seconds the bridge may take to start the game.
+    pub start_timeout_s: f64,
+    /// Seconds one reset or step may take before the episode counts as lost.
+    pub step_timeout_s: f64,
+}
+
+impl EnvSection {
+    /// The bridge settings.
+    pub fn bridge(&self) -> mead_envs::minihack::nle::NleConfig {
+        mead_envs::minihack::nle::NleConfig {
+            python: (!self.python.is_empty()).then(|| self.python.clone().into()),
+            start_timeout: std::time::Duration::from_secs_f64(self.start_timeout_s),
+            step_timeout: std::time::Duration::from_secs_f64(self.step_timeout_s),
+            ..Default::default()
+        }
+    }
 }
 
 /// Overlays `top` on `base`, table by table; a key of `top` that `base` lacks is an error
@@ -332,6 +358,20 @@ impl ExperimentConfig {
         if !(self.model.identity_head_weight > 0.0 && self.model.identity_head_weight.is_finite()) {
             return bad("model.identity_head_weight", "must be a positive number");
         }
+        for (key, v) in [
+            ("env.start_timeout_s", self.env.start_timeout_s),
+            ("env.step_timeout_s", self.env.step_timeout_s),
+        ] {
+            if !(v > 0.0 && v <= 86_400.0) {
+                return bad(key, "must be a number of seconds in (0, 86400]");
+            }
+        }
+        if !self.env.python.is_empty() && !Path::new(&self.env.python).exists() {
+            return bad(
+                "env.python",
+                &format!("names {:?}, which does not exist", self.env.python),
+            );
+        }
         if !(m.exploration >= 0.0 && m.exploration.is_finite()) {
             return bad("mcts.exploration", "must be a non-negative number");
         }
@@ -421,6 +461,8 @@ mod tests {
             ("task=\"minihack/nope\"", "`task`"),
             ("seeds=[1, 1]", "`seeds`"),
             ("model.max_steps=10", "`model.max_steps`"),
+            ("env.step_timeout_s=0", "`env.step_timeout_s`"),
+            ("env.python=\"/no/such/python\"", "`env.python`"),
         ];
         for (set, key) in cases {
             let err = load(MINIMAL, &[set]).unwrap_err().to_string();

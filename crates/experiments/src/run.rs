@@ -57,8 +57,12 @@ pub struct MetricsLine {
     pub pairs: usize,
     /// Abstract transitions in the data.
     pub transitions: u64,
-    /// Exploration episodes started.
+    /// Exploration episodes started (lost ones not included).
     pub explore_episodes: u64,
+    /// Episodes lost to the environment so far (the real game's process crashed or hung),
+    /// discarded and replaced; 0 on the lite tasks.
+    #[serde(default)]
+    pub interrupted_episodes: u64,
 }
 
 impl From<&RoundReport> for MetricsLine {
@@ -76,6 +80,7 @@ impl From<&RoundReport> for MetricsLine {
             pairs: r.pairs,
             transitions: r.transitions,
             explore_episodes: r.explore_episodes,
+            interrupted_episodes: r.interrupted_episodes,
         }
     }
 }
@@ -133,16 +138,18 @@ pub fn run_seed(
     opts: &RunOptions,
 ) -> Result<(), ExperimentError> {
     let dir = opts.out.join(&config.name).join(seed.to_string());
-    let mut folder = RunFolder::open(&dir, &config.to_toml(), opts.existing)?;
+    // The environments first: a real game that cannot start fails before anything is written.
     let spec =
         mead_envs::lookup(&config.task).map_err(|e| ExperimentError::Config(e.to_string()))?;
     let mut seeds = component_rng(seed, "behaviour-seeds");
+    let bridge = config.env.bridge();
     let explore = spec
-        .make_abmdp(seeds.next_u64(), config.agent.k)
+        .make_abmdp_with(seeds.next_u64(), config.agent.k, &bridge)
         .map_err(|e| ExperimentError::Agent(e.to_string()))?;
     let eval = spec
-        .make_abmdp(seeds.next_u64(), config.agent.k)
+        .make_abmdp_with(seeds.next_u64(), config.agent.k, &bridge)
         .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+    let mut folder = RunFolder::open(&dir, &config.to_toml(), opts.existing)?;
     let num_attributes = explore.map().attributes().len();
     let learner = learner(config, num_attributes, seed)?;
     let mut agent = MeadAgent::new(
@@ -169,8 +176,16 @@ pub fn run_seed(
         let r = report.round as usize;
         if let Some(old) = written.get(r - 1) {
             if *old != line {
+                let lost = serde_json::from_str::<MetricsLine>(old)
+                    .is_ok_and(|m| m.interrupted_episodes > 0);
+                let why = if lost {
+                    " (the first run lost episodes to the environment, so its rounds cannot be \
+                     replayed exactly; start over with --restart)"
+                } else {
+                    ""
+                };
                 return Err(ExperimentError::Resume(format!(
-                    "{}: round {r} came out differently on resume:\n  written: {old}\n  now:     {line}",
+                    "{}: round {r} came out differently on resume{why}:\n  written: {old}\n  now:     {line}",
                     dir.display()
                 )));
             }

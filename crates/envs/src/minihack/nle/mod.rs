@@ -348,8 +348,11 @@ impl Env for NleEnv {
             .send(&format!("SEED {core} {disp}"))
             .and_then(|()| self.exchange("RESET", "resetting"));
         if let Err(e) = result {
+            // The process died or stalled mid-reset: like a lost step, the next reset restarts it.
             self.lose_process();
-            return Err(backend("resetting the real game", e));
+            return Err(EnvError::Interrupted {
+                reason: format!("resetting the real game: {e}"),
+            });
         }
         self.running = true;
         self.reset_once = true;
