@@ -1,5 +1,6 @@
 //! `cargo xtask bench envs`: throughput of every lite task, next to the real game when it is
-//! importable, with lite/real ratios.
+//! importable (measured inside Python, and through mead's bridge as an agent sees it), with
+//! lite/real ratios.
 
 use std::path::{Path, PathBuf};
 use std::process::Command as Process;
@@ -9,7 +10,8 @@ use anyhow::{Context, Result, bail};
 use mead_abstraction::Env;
 use mead_abstraction::rng::{below, component_rng};
 use mead_envs::minihack::expert::{DirRule, Expert};
-use mead_envs::minihack::{LiteEnv, Task};
+use mead_envs::minihack::nle::{NleConfig, NleEnv, find_python};
+use mead_envs::minihack::{LiteEnv, NleObs, Task};
 
 /// Options of `bench envs`.
 #[derive(Debug)]
@@ -65,43 +67,58 @@ struct Throughput {
     expert_steps_per_s: f64,
 }
 
-fn lite(task: Task, o: &Options) -> Result<Throughput> {
-    let mut env = LiteEnv::new(task);
+impl Throughput {
+    /// Not measured.
+    const NONE: Throughput = Throughput {
+        random_steps_per_s: f64::NAN,
+        resets_per_s: f64::NAN,
+        expert_steps_per_s: f64::NAN,
+    };
+}
+
+/// Random-policy steps, resets and expert steps per second of `env`; the expert plays
+/// `steps / 4` steps.
+fn measure<E: Env<Obs = NleObs>>(
+    env: &mut E,
+    task: Task,
+    steps: u64,
+    resets: u64,
+) -> Result<Throughput> {
     let mut rng = component_rng(0, "bench");
     let n = env.num_actions() as u32;
     let mut seed = 0u64;
     env.reset(seed)?;
     let t = Instant::now();
-    for _ in 0..o.steps {
+    for _ in 0..steps {
         if env.step(below(&mut rng, n) as usize)?.done() {
             seed += 1;
             env.reset(seed)?;
         }
     }
-    let random_steps_per_s = o.steps as f64 / t.elapsed().as_secs_f64();
+    let random_steps_per_s = steps as f64 / t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    for s in 0..o.resets {
+    for s in 0..resets {
         env.reset(s)?;
     }
-    let resets_per_s = o.resets as f64 / t.elapsed().as_secs_f64();
+    let resets_per_s = resets as f64 / t.elapsed().as_secs_f64();
 
     let mut expert = Expert::new(task, DirRule::Best, 0);
-    let (mut steps, mut seed) = (0u64, 0u64);
+    let (mut played, mut seed) = (0u64, 0u64);
     let t = Instant::now();
-    while steps < o.steps / 4 {
+    while played < steps / 4 {
         let (obs, _) = env.reset(seed)?;
         let _ = expert.reset(obs);
         seed += 1;
         loop {
             let action = expert.act(env.observation());
-            steps += 1;
+            played += 1;
             if env.step(action)?.done() {
                 break;
             }
         }
     }
-    let expert_steps_per_s = steps as f64 / t.elapsed().as_secs_f64();
+    let expert_steps_per_s = played as f64 / t.elapsed().as_secs_f64();
     Ok(Throughput {
         random_steps_per_s,
         resets_per_s,
@@ -109,29 +126,19 @@ fn lite(task: Task, o: &Options) -> Result<Throughput> {
     })
 }
 
-/// A Python that imports `nle` and `minihack`: `$MEAD_PYTHON`, the project's
-/// `.venv-minihack`, or `python3`.
-fn find_python(root: &Path) -> Result<PathBuf, String> {
-    let mut candidates = Vec::new();
-    if let Some(p) = std::env::var_os("MEAD_PYTHON") {
-        candidates.push(PathBuf::from(p));
-    }
-    candidates.push(root.join(".venv-minihack/bin/python"));
-    candidates.push(PathBuf::from("python3"));
-    let mut tried = Vec::new();
-    for py in candidates {
-        let ok = Process::new(&py)
-            .args(["-c", "import nle, minihack"])
-            .output()
-            .map(|out| out.status.success())
-            .unwrap_or(false);
-        if ok {
-            return Ok(py);
-        }
-        tried.push(py.display().to_string());
+/// A Python that imports `nle` and `minihack`, found as the bridge finds it.
+fn python_with_nle() -> Result<PathBuf, String> {
+    let (py, tried) = find_python(None);
+    let ok = Process::new(&py)
+        .args(["-c", "import nle, minihack"])
+        .output()
+        .map(|out| out.status.success())
+        .unwrap_or(false);
+    if ok {
+        return Ok(py);
     }
     Err(format!(
-        "no Python with nle and minihack (tried {}); set MEAD_PYTHON or `pip install nle==1.3.0 minihack==1.0.2 gymnasium==1.2.0`",
+        "no Python with nle and minihack (tried {}); run `cargo xtask setup-minihack` or set MEAD_PYTHON",
         tried.join(", ")
     ))
 }
@@ -172,13 +179,7 @@ fn real(root: &Path, python: &Path, o: &Options) -> Result<Vec<Throughput>> {
     }
     Ok(rows
         .into_iter()
-        .map(|r| {
-            r.unwrap_or(Throughput {
-                random_steps_per_s: f64::NAN,
-                resets_per_s: f64::NAN,
-                expert_steps_per_s: f64::NAN,
-            })
-        })
+        .map(|r| r.unwrap_or(Throughput::NONE))
         .collect())
 }
 
@@ -188,42 +189,11 @@ fn loadavg() -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
-/// Runs the benchmark and prints the table.
-pub fn run(root: &Path, o: &Options) -> Result<()> {
-    println!("bench envs: load average at start {}", loadavg());
+/// Prints lite's rows next to another measurement of the same tasks, with ratios.
+fn print_table(title: &str, lite_rows: &[Throughput], other: &[Throughput]) {
+    println!("\n{title}");
     println!(
-        "lite: {} random steps, {} resets, {} expert steps per task (release build)",
-        o.steps,
-        o.resets,
-        o.steps / 4
-    );
-    let lite_rows: Vec<Throughput> = Task::ALL
-        .iter()
-        .map(|&t| lite(t, o))
-        .collect::<Result<_>>()?;
-    let real_rows = if o.real_steps == 0 {
-        println!("real: skipped (--no-real)");
-        None
-    } else {
-        match find_python(root) {
-            Ok(py) => {
-                println!(
-                    "real: {} random steps, {} resets per task with {}",
-                    o.real_steps,
-                    o.real_resets,
-                    py.display()
-                );
-                Some(real(root, &py, o)?)
-            }
-            Err(why) => {
-                println!("real: skipped ({why})");
-                None
-            }
-        }
-    };
-    println!();
-    println!(
-        "{:16} {:>13} {:>11} {:>7} | {:>11} {:>9} {:>7} | {:>13} {:>11} {:>7}",
+        "{:16} {:>13} {:>11} {:>7} | {:>13} {:>9} {:>7} | {:>13} {:>11} {:>7}",
         "task",
         "lite steps/s",
         "real",
@@ -242,25 +212,16 @@ pub fn run(root: &Path, o: &Options) -> Result<()> {
             format!("{x:.0}")
         }
     };
-    for (i, task) in Task::ALL.iter().enumerate() {
-        let l = lite_rows[i];
-        let r = real_rows
-            .as_ref()
-            .map(|rows| rows[i])
-            .unwrap_or(Throughput {
-                random_steps_per_s: f64::NAN,
-                resets_per_s: f64::NAN,
-                expert_steps_per_s: f64::NAN,
-            });
-        let ratio = |a: f64, b: f64| {
-            if b.is_nan() {
-                "-".to_owned()
-            } else {
-                format!("{:.0}x", a / b)
-            }
-        };
+    let ratio = |a: f64, b: f64| {
+        if b.is_nan() {
+            "-".to_owned()
+        } else {
+            format!("{:.0}x", a / b)
+        }
+    };
+    for ((task, l), r) in Task::ALL.iter().zip(lite_rows).zip(other) {
         println!(
-            "{:16} {:>13} {:>11} {:>7} | {:>11} {:>9} {:>7} | {:>13} {:>11} {:>7}",
+            "{:16} {:>13} {:>11} {:>7} | {:>13} {:>9} {:>7} | {:>13} {:>11} {:>7}",
             task.slug(),
             fmt(l.random_steps_per_s),
             fmt(r.random_steps_per_s),
@@ -273,6 +234,71 @@ pub fn run(root: &Path, o: &Options) -> Result<()> {
             ratio(l.expert_steps_per_s, r.expert_steps_per_s)
         );
     }
+}
+
+/// Runs the benchmark and prints the tables.
+pub fn run(root: &Path, o: &Options) -> Result<()> {
+    println!("bench envs: load average at start {}", loadavg());
+    println!(
+        "lite: {} random steps, {} resets, {} expert steps per task (release build)",
+        o.steps,
+        o.resets,
+        o.steps / 4
+    );
+    let lite_rows: Vec<Throughput> = Task::ALL
+        .iter()
+        .map(|&t| measure(&mut LiteEnv::new(t), t, o.steps, o.resets))
+        .collect::<Result<_>>()?;
+    if o.real_steps == 0 {
+        println!("real: skipped (--no-real)");
+        print_table(
+            "lite only",
+            &lite_rows,
+            &[Throughput::NONE; Task::ALL.len()],
+        );
+        return Ok(());
+    }
+    let py = match python_with_nle() {
+        Ok(py) => py,
+        Err(why) => {
+            println!("real: skipped ({why})");
+            print_table(
+                "lite only",
+                &lite_rows,
+                &[Throughput::NONE; Task::ALL.len()],
+            );
+            return Ok(());
+        }
+    };
+    println!(
+        "real: {} random steps, {} resets, {} expert steps per task with {}",
+        o.real_steps,
+        o.real_resets,
+        o.real_steps / 4,
+        py.display()
+    );
+    let in_python = real(root, &py, o)?;
+    let config = NleConfig {
+        python: Some(py),
+        ..NleConfig::default()
+    };
+    let bridged: Vec<Throughput> = Task::ALL
+        .iter()
+        .map(|&t| {
+            let mut env = NleEnv::new(t, config.clone())?;
+            measure(&mut env, t, o.real_steps, o.real_resets)
+        })
+        .collect::<Result<_>>()?;
+    print_table(
+        "lite vs the real game, measured inside Python (the game's own speed)",
+        &lite_rows,
+        &in_python,
+    );
+    print_table(
+        "lite vs the real game through mead's bridge (NleEnv, what an agent sees)",
+        &lite_rows,
+        &bridged,
+    );
     println!("\nload average at end {}", loadavg());
     Ok(())
 }

@@ -211,7 +211,8 @@ fn the_expert_does_as_well_on_lite_as_on_the_real_game() {
         let l = rollout::expert(&mut lite, task, DirRule::Best, 500_000, 3000, 1).unwrap();
         let (rn, ln) = (r.n() as f64, l.n() as f64);
         let p = ((r.success() * rn + l.success() * ln) / (rn + ln)).clamp(0.5 / rn, 1.0 - 0.5 / rn);
-        let tol = 3.0 * (p * (1.0 - p) * (1.0 / rn + 1.0 / ln)).sqrt();
+        let success_tol = 3.0 * (p * (1.0 - p) * (1.0 / rn + 1.0 / ln)).sqrt();
+        let tol = success_tol;
         assert!(
             (r.success() - l.success()).abs() <= tol,
             "{task:?}: success real {:.3} lite {:.3} tol {tol:.3}",
@@ -225,7 +226,7 @@ fn the_expert_does_as_well_on_lite_as_on_the_real_game() {
             "{task:?}: steps real {rm:.2} lite {lm:.2} tol {tol:.2}"
         );
         eprintln!(
-            "{task:?}: success real {:.3} lite {:.3}; steps real {rm:.2} lite {lm:.2}",
+            "{task:?}: success real {:.3} lite {:.3} tol {success_tol:.3}; steps real {rm:.2} lite {lm:.2} tol {tol:.2}",
             r.success(),
             l.success()
         );

@@ -11,7 +11,7 @@
 //! project's `.venv-minihack` (`cargo xtask setup-minihack` makes it) in the current folder or
 //! one above it, else `python3`. A missing Python, a missing `nle`, a crash, a hang or another
 //! protocol version is a typed [`BridgeError`] naming the cause, within the configured
-//! timeouts. A process that dies mid-episode makes `step` return
+//! timeouts. A process that dies mid-episode makes `step` (or `reset`) return
 //! [`EnvError::Interrupted`]: the episode is lost, and the next `reset` starts a new process.
 
 mod process;
