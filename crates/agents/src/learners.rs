@@ -113,15 +113,26 @@ impl Learner for AttentionLearner {
 pub struct CountLearner {
     model: NonParametric,
     epsilon: f64,
+    unseen: f64,
 }
 
 impl CountLearner {
-    /// A count learner with smoothing `epsilon`.
+    /// A count learner with smoothing `epsilon`; a pair never seen scores 0.5 (the smoothing's
+    /// value) unless [`with_unseen`](Self::with_unseen) says otherwise.
     pub fn new(epsilon: f64) -> Self {
         Self {
             model: NonParametric::from_stats(&TransitionStats::new(), epsilon),
             epsilon,
+            unseen: 0.5,
         }
+    }
+
+    /// The same learner scoring `unseen` for pairs never seen (0: no edge, as in the tabular
+    /// attribute planner).
+    pub fn with_unseen(mut self, unseen: f64) -> Self {
+        self.unseen = unseen;
+        self.model = self.model.with_unseen(unseen);
+        self
     }
 }
 
@@ -132,7 +143,7 @@ impl Learner for CountLearner {
         _describe: &dyn Fn(Identity) -> String,
         _seed: u64,
     ) -> Result<FitSummary, AgentError> {
-        self.model = NonParametric::from_stats(stats, self.epsilon);
+        self.model = NonParametric::from_stats(stats, self.epsilon).with_unseen(self.unseen);
         Ok(FitSummary {
             steps: 0,
             resets: 0,

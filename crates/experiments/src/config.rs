@@ -151,6 +151,8 @@ pub enum IdentityChoice {
 pub struct CountSection {
     /// ε of ρ.
     pub rho_epsilon: f64,
+    /// f of an (X, b) pair never seen.
+    pub unseen: f64,
 }
 
 /// `[output]`.
@@ -336,6 +338,7 @@ impl ExperimentConfig {
             ("dijkstra.min_prob", self.dijkstra.min_prob),
             ("model.target_accuracy", self.model.target_accuracy),
             ("output.graph_threshold", self.output.graph_threshold),
+            ("count.unseen", self.count.unseen),
         ] {
             if !prob(v) {
                 return bad(key, "must be in [0, 1]");

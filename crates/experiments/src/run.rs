@@ -118,7 +118,9 @@ pub fn learner(
     seed: u64,
 ) -> Result<Box<dyn Learner>, ExperimentError> {
     Ok(match config.agent.model {
-        ModelKind::Count => Box::new(CountLearner::new(config.count.rho_epsilon)),
+        ModelKind::Count => {
+            Box::new(CountLearner::new(config.count.rho_epsilon).with_unseen(config.count.unseen))
+        }
         ModelKind::Attention => Box::new(
             AttentionLearner::with_embedder(
                 crate::model::attention_config(&config.model),

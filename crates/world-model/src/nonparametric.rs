@@ -9,10 +9,14 @@ use mead_abstraction::{AbstractState, Behaviour, SuccessModel, TransitionStats};
 ///
 /// It is a snapshot: later records in the [`TransitionStats`] do not show until the next
 /// [`from_stats`](Self::from_stats). A pair never seen gets ρ = ε / 2ε = 0.5, exactly as the
-/// smoothing gives; it does not generalise to any state or object it has not visited.
+/// smoothing gives, unless [`with_unseen`](Self::with_unseen) says otherwise (0: an unseen
+/// transition is no edge at all, as in the tabular attribute planner of Zhang et al.); it does
+/// not generalise to any state or object it has not visited.
 #[derive(Clone, Debug, Default)]
 pub struct NonParametric {
     epsilon: f64,
+    /// f of a pair the snapshot has never seen.
+    unseen: f64,
     /// ρ per behaviour, grouped by state so one lookup per call finds a state's table.
     rho: HashMap<AbstractState, HashMap<Behaviour, f64>>,
     pairs: usize,
@@ -30,18 +34,25 @@ impl NonParametric {
         }
         Self {
             epsilon,
+            unseen: 0.5,
             rho,
             pairs: stats.len(),
         }
     }
 
-    /// ρ(X, b); 0.5 for a pair the snapshot has never seen.
+    /// The same snapshot, answering `unseen` for pairs it has never seen.
+    pub fn with_unseen(mut self, unseen: f64) -> Self {
+        self.unseen = unseen;
+        self
+    }
+
+    /// ρ(X, b); the unseen value (0.5 unless set) for a pair the snapshot has never seen.
     pub fn rho(&self, state: &AbstractState, behaviour: &Behaviour) -> f64 {
         self.rho
             .get(state)
             .and_then(|table| table.get(behaviour))
             .copied()
-            .unwrap_or(0.5)
+            .unwrap_or(self.unseen)
     }
 
     /// The smoothing constant ε.
@@ -67,9 +78,9 @@ impl SuccessModel for NonParametric {
             Some(table) => out.extend(
                 behaviours
                     .iter()
-                    .map(|b| table.get(b).copied().unwrap_or(0.5)),
+                    .map(|b| table.get(b).copied().unwrap_or(self.unseen)),
             ),
-            None => out.resize(behaviours.len(), 0.5),
+            None => out.resize(behaviours.len(), self.unseen),
         }
     }
 }
@@ -104,7 +115,7 @@ mod tests {
     }
 
     #[test]
-    fn a_pair_never_seen_gets_one_half() {
+    fn a_pair_never_seen_gets_one_half_or_the_unseen_value() {
         let x = AbstractState::new([item(1, 0)]);
         let b = Behaviour::new(item(1, 0), Attribute(1));
         let mut stats = TransitionStats::new();
@@ -117,6 +128,10 @@ mod tests {
             0.5
         );
         assert!(NonParametric::from_stats(&TransitionStats::new(), 1e-3).is_empty());
+        // The tabular planner's convention: an unseen pair is no edge; seen pairs keep ρ.
+        let tabular = NonParametric::from_stats(&stats, DEFAULT_RHO_EPSILON).with_unseen(0.0);
+        assert_eq!(tabular.success_prob(&elsewhere, &b), 0.0);
+        assert!(tabular.success_prob(&x, &b) > 0.99);
     }
 
     #[test]
