@@ -1,9 +1,10 @@
-//! The task registry: task ids (`minihack/freeze-wand`, ...) with their low-level environment,
-//! their abstraction and their evaluation goal.
+//! The task registry: task ids (`minihack/freeze-wand`, `crafting/2-steps`, ...) with their
+//! low-level environment, their abstraction and their evaluation goal.
 
 use mead_abstraction::{AbMdp, AbMdpError, Attribute, Goal, Identity, Item};
 use thiserror::Error;
 
+use crate::crafting::{CraftingAbMdp, CraftingTask};
 use crate::minihack::behaviours::MiniHackBehaviours;
 use crate::minihack::glyphs::AGENT;
 use crate::minihack::map::{MiniHackMap, attr};
@@ -18,6 +19,8 @@ pub enum EnvKind {
     MiniHackLite(Task),
     /// The real MiniHack through the Python bridge.
     MiniHackReal(Task),
+    /// The 2D crafting game.
+    Crafting(CraftingTask),
 }
 
 /// The abstraction (object map M and behaviours π_b) of a registered task.
@@ -26,6 +29,8 @@ pub enum EnvKind {
 pub enum AbstractionKind {
     /// The hand-crafted MiniHack map and the scripted behaviours.
     MiniHackScripted,
+    /// The crafting item set and attributes (spec §10) and the scripted behaviours (§11).
+    CraftingScripted,
 }
 
 /// One registered task.
@@ -62,6 +67,14 @@ pub enum RegistryError {
     /// The real game could not be started.
     #[error("starting the real MiniHack: {0}")]
     Bridge(#[from] BridgeError),
+    /// The task is not of the family the call builds.
+    #[error("task {id:?} is not a {family} task")]
+    WrongFamily {
+        /// The task id.
+        id: String,
+        /// The family the call builds.
+        family: &'static str,
+    },
 }
 
 fn agent(attribute: Attribute) -> Goal {
@@ -79,8 +92,8 @@ fn minihack_goal(task: Task) -> Goal {
     }
 }
 
-/// Every registered task, in a fixed order: `minihack/<task>` (the lite port), then
-/// `minihack-real/<task>` (the real game through the bridge).
+/// Every registered task, in a fixed order: `minihack/<task>` (the lite port),
+/// `minihack-real/<task>` (the real game through the bridge), then `crafting/<task>`.
 pub fn tasks() -> Vec<TaskSpec> {
     let lite = Task::ALL.into_iter().map(|task| TaskSpec {
         id: format!("minihack/{}", task.slug()),
@@ -94,7 +107,13 @@ pub fn tasks() -> Vec<TaskSpec> {
         abstraction: AbstractionKind::MiniHackScripted,
         goal: minihack_goal(task),
     });
-    lite.chain(real).collect()
+    let crafting = CraftingTask::ALL.into_iter().map(|task| TaskSpec {
+        id: format!("crafting/{}", task.slug()),
+        env: EnvKind::Crafting(task),
+        abstraction: AbstractionKind::CraftingScripted,
+        goal: task.goal(),
+    });
+    lite.chain(real).chain(crafting).collect()
 }
 
 /// The task with this id.
@@ -114,10 +133,19 @@ pub fn lookup(id: &str) -> Result<TaskSpec, RegistryError> {
 }
 
 impl TaskSpec {
-    /// The MiniHack task behind this spec.
-    pub fn minihack_task(&self) -> Task {
+    /// The MiniHack task behind this spec (`None` for another family).
+    pub fn minihack_task(&self) -> Option<Task> {
         match self.env {
-            EnvKind::MiniHackLite(task) | EnvKind::MiniHackReal(task) => task,
+            EnvKind::MiniHackLite(task) | EnvKind::MiniHackReal(task) => Some(task),
+            EnvKind::Crafting(_) => None,
+        }
+    }
+
+    /// The crafting task behind this spec (`None` for another family).
+    pub fn crafting_task(&self) -> Option<CraftingTask> {
+        match self.env {
+            EnvKind::Crafting(task) => Some(task),
+            _ => None,
         }
     }
 
@@ -140,10 +168,15 @@ impl TaskSpec {
         k: u32,
         bridge: &NleConfig,
     ) -> Result<MiniHackAbMdp, RegistryError> {
-        let task = self.minihack_task();
+        let task = self
+            .minihack_task()
+            .ok_or_else(|| RegistryError::WrongFamily {
+                id: self.id.clone(),
+                family: "MiniHack",
+            })?;
         let env = match self.env {
             EnvKind::MiniHackLite(_) => MiniHackEnv::Lite(Box::new(LiteEnv::new(task))),
-            EnvKind::MiniHackReal(_) => MiniHackEnv::Real(NleEnv::new(task, bridge.clone())?),
+            _ => MiniHackEnv::Real(NleEnv::new(task, bridge.clone())?),
         };
         Ok(AbMdp::new(
             env,
@@ -152,6 +185,22 @@ impl TaskSpec {
             k,
         )?)
     }
+
+    /// A crafting task as an Ab-MDP (spec §10–§11), the behaviours' random stream seeded from
+    /// `behaviour_seed`; `k` is the unchanged-steps limit.
+    pub fn make_crafting_abmdp(
+        &self,
+        behaviour_seed: u64,
+        k: u32,
+    ) -> Result<CraftingAbMdp, RegistryError> {
+        let task = self
+            .crafting_task()
+            .ok_or_else(|| RegistryError::WrongFamily {
+                id: self.id.clone(),
+                family: "crafting",
+            })?;
+        Ok(crate::crafting::make_abmdp(task, behaviour_seed, k)?)
+    }
 }
 
 #[cfg(test)]
@@ -159,15 +208,34 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_minihack_task_is_registered_by_slug() {
+    fn every_task_is_registered_by_slug() {
         let ids: Vec<String> = tasks().into_iter().map(|t| t.id).collect();
-        assert_eq!(ids.len(), 16);
+        assert_eq!(ids.len(), 19);
         assert!(ids.contains(&"minihack-real/freeze-wand".to_owned()));
         assert!(ids.contains(&"minihack/freeze-wand".to_owned()));
         assert_eq!(
             lookup("minihack/sandbox").unwrap().minihack_task(),
-            Task::Sandbox
+            Some(Task::Sandbox)
         );
+        let crafting = lookup("crafting/3-steps").unwrap();
+        assert_eq!(crafting.crafting_task(), Some(CraftingTask::ThreeSteps));
+        assert_eq!(crafting.minihack_task(), None);
+    }
+
+    #[test]
+    fn a_task_builds_only_as_its_own_family() {
+        let crafting = lookup("crafting/2-steps").unwrap();
+        let err = crafting.make_abmdp(0, 8).unwrap_err().to_string();
+        assert!(
+            err.contains("\"crafting/2-steps\" is not a MiniHack task"),
+            "{err}"
+        );
+        assert!(crafting.make_crafting_abmdp(0, 8).is_ok());
+        let minihack = lookup("minihack/freeze-wand").unwrap();
+        assert!(matches!(
+            minihack.make_crafting_abmdp(0, 8),
+            Err(RegistryError::WrongFamily { .. })
+        ));
     }
 
     #[test]

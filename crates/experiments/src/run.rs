@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use mead_abstraction::rng::component_rng;
-use mead_abstraction::{AbstractState, Behaviours, ObjectMap};
+use mead_abstraction::{AbMdp, AbstractState, Behaviours, Env, Goal, ObjectMap};
 use mead_agents::{
     AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig, RoundReport,
 };
@@ -139,18 +139,39 @@ pub fn run_seed(
     seed: u64,
     opts: &RunOptions,
 ) -> Result<(), ExperimentError> {
-    let dir = opts.out.join(&config.name).join(seed.to_string());
     // The environments first: a real game that cannot start fails before anything is written.
     let spec =
         mead_envs::lookup(&config.task).map_err(|e| ExperimentError::Config(e.to_string()))?;
     let mut seeds = component_rng(seed, "behaviour-seeds");
+    let (s1, s2) = (seeds.next_u64(), seeds.next_u64());
+    let k = config.agent.k;
+    let built = |e: mead_envs::RegistryError| ExperimentError::Agent(e.to_string());
+    if spec.crafting_task().is_some() {
+        let explore = spec.make_crafting_abmdp(s1, k).map_err(built)?;
+        let eval = spec.make_crafting_abmdp(s2, k).map_err(built)?;
+        return run_agent(config, seed, opts, explore, eval, &spec.goal);
+    }
     let bridge = config.env.bridge();
-    let explore = spec
-        .make_abmdp_with(seeds.next_u64(), config.agent.k, &bridge)
-        .map_err(|e| ExperimentError::Agent(e.to_string()))?;
-    let eval = spec
-        .make_abmdp_with(seeds.next_u64(), config.agent.k, &bridge)
-        .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+    let explore = spec.make_abmdp_with(s1, k, &bridge).map_err(built)?;
+    let eval = spec.make_abmdp_with(s2, k, &bridge).map_err(built)?;
+    run_agent(config, seed, opts, explore, eval, &spec.goal)
+}
+
+/// Runs MEAD on two Ab-MDPs of one task (exploration, evaluation) into the seed's run folder.
+fn run_agent<E, M, B>(
+    config: &ExperimentConfig,
+    seed: u64,
+    opts: &RunOptions,
+    explore: AbMdp<E, M, B>,
+    eval: AbMdp<E, M, B>,
+    goal: &Goal,
+) -> Result<(), ExperimentError>
+where
+    E: Env,
+    M: ObjectMap<E::Obs>,
+    B: Behaviours<E::Obs>,
+{
+    let dir = opts.out.join(&config.name).join(seed.to_string());
     let mut folder = RunFolder::open(&dir, &config.to_toml(), opts.existing)?;
     let num_attributes = explore.map().attributes().len();
     let learner = learner(config, num_attributes, seed)?;
@@ -159,7 +180,7 @@ pub fn run_seed(
         eval,
         learner,
         mead_config(config),
-        spec.goal.clone(),
+        goal.clone(),
         seed,
     )
     .map_err(|e| ExperimentError::Agent(e.to_string()))?;

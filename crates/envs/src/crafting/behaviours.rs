@@ -1,0 +1,328 @@
+//! The scripted behaviours π_b of the crafting Ab-MDP (spec §11), written against
+//! [`CraftingObs`] only.
+//!
+//! Every policy is stateless and closed-loop: each primitive step is recomputed from the
+//! observation, so an option that timed out after k steps simply resumes when re-selected.
+//!
+//! | behaviour b | policy |
+//! |---|---|
+//! | (G → in_inventory), G a ground item on the map | NAV(cells with G) → `grab` |
+//! | (P → in_inventory), P made by a rule whose inputs are held, at a location on the map | NAV(the nearest such location) → its action (`mine` / `craft` / `grab`) |
+//! | (I → absent), I an inventory item some rule consumes, inputs held, location on the map | NAV(the nearest such location) → its action |
+//! | (F → absent), F a depleting font (only with `deplete_fonts`) | NAV(F) → use it |
+//! | anything else (no drop action; stations, fonts and tools are never removed) | uniformly random primitive actions from a seeded stream until the option ends (decision D6) |
+//!
+//! NAV is a BFS over the 4-connected map, neighbours in the fixed order up, down, right, left
+//! (ties go to the first target found); Blocks and the closed Door block it. When no target
+//! is reachable, the closed door is in the way and NAV opens it first: in switch mode walk to
+//! the switch and toggle it (only while the door is closed); in key mode grab the key, walk to
+//! a cell 4-adjacent to the door and toggle.
+
+use std::sync::Arc;
+
+use mead_abstraction::rng::{ComponentRng, below, component_rng};
+use mead_abstraction::{AbstractState, Behaviour, Behaviours, single_item_behaviours};
+
+use super::env::NUM_ACTIONS;
+use super::game::{Action, CELLS, CraftingObs, Gate, ObjectKind, Pos};
+use super::map::{attr, name_of};
+use super::recipes::{NameId, NameKind, Rule};
+use super::world::World;
+
+/// The stream name of the behaviours' random fallback: `component_rng(seed, STREAM)`.
+pub const STREAM: &str = "crafting-behaviours";
+
+const UNREACHED: u8 = u8::MAX;
+
+/// Shortest paths from the agent: a BFS with the neighbour order up, down, right, left.
+#[derive(Clone, Debug)]
+pub struct Paths {
+    dist: [u8; CELLS],
+    first: [Option<Action>; CELLS],
+    order: [u8; CELLS],
+    reached: usize,
+}
+
+impl Paths {
+    /// The BFS from the agent's cell of `obs`.
+    pub fn from_agent(obs: &CraftingObs) -> Paths {
+        let mut p = Paths {
+            dist: [UNREACHED; CELLS],
+            first: [None; CELLS],
+            order: [0; CELLS],
+            reached: 0,
+        };
+        let start = obs.agent();
+        p.dist[start.index()] = 0;
+        p.order[0] = start.index() as u8;
+        p.reached = 1;
+        let mut head = 0;
+        while head < p.reached {
+            let here = Pos::from_index(usize::from(p.order[head]));
+            head += 1;
+            for m in Action::MOVES {
+                let Some(next) = here.moved(m) else { continue };
+                let i = next.index();
+                if p.dist[i] != UNREACHED || !obs.passable(next) {
+                    continue;
+                }
+                p.dist[i] = p.dist[here.index()] + 1;
+                p.first[i] = if here == start {
+                    Some(m)
+                } else {
+                    p.first[here.index()]
+                };
+                p.order[p.reached] = i as u8;
+                p.reached += 1;
+            }
+        }
+        p
+    }
+
+    /// The number of moves to `p`, if it is reachable.
+    pub fn distance(&self, p: Pos) -> Option<u8> {
+        let d = self.dist[p.index()];
+        (d != UNREACHED).then_some(d)
+    }
+
+    /// The first move of a shortest path to `p` (`None` if unreachable or the agent's cell).
+    pub fn first_move(&self, p: Pos) -> Option<Action> {
+        self.first[p.index()]
+    }
+
+    /// The reachable cell satisfying `target` that the BFS meets first (the nearest one).
+    pub fn nearest(&self, target: impl Fn(Pos) -> bool) -> Option<Pos> {
+        self.order[..self.reached]
+            .iter()
+            .map(|&i| Pos::from_index(usize::from(i)))
+            .find(|&p| target(p))
+    }
+}
+
+/// The scripted crafting behaviours; see the [module docs](self).
+#[derive(Clone, Debug)]
+pub struct CraftingBehaviours {
+    world: Arc<World>,
+    consumers: Vec<Vec<u16>>,
+    rng: ComponentRng,
+}
+
+impl CraftingBehaviours {
+    /// The behaviours of `world`; `seed` seeds the random fallback.
+    pub fn new(world: Arc<World>, seed: u64) -> Self {
+        let mut consumers = vec![Vec::new(); world.num_names()];
+        for (r, rule) in world.book().rules().iter().enumerate() {
+            for &(n, _) in &rule.consumes {
+                consumers[n.index()].push(r as u16);
+            }
+        }
+        Self {
+            world,
+            consumers,
+            rng: component_rng(seed, STREAM),
+        }
+    }
+
+    /// Restarts the fallback's random stream.
+    pub fn reseed(&mut self, seed: u64) {
+        self.rng = component_rng(seed, STREAM);
+    }
+
+    /// The scripted action of `behaviour` in `obs`, or `None` when the change is impossible
+    /// from here (then [`Behaviours::act`] acts at random).
+    pub fn script(&self, behaviour: &Behaviour, obs: &CraftingObs) -> Option<Action> {
+        let name =
+            name_of(behaviour.item.identity).filter(|n| n.index() < self.world.num_names())?;
+        match behaviour.to {
+            attr::IN_INVENTORY => self.obtain(name, obs),
+            attr::ABSENT => self.remove(name, obs),
+            _ => None,
+        }
+    }
+
+    /// A rule the agent can fire now (inputs held, a primitive action for its verb).
+    fn usable(&self, rule: &Rule, obs: &CraftingObs) -> bool {
+        Action::of_verb(rule.verb).is_some() && obs.satisfies(rule)
+    }
+
+    /// NAV to the nearest location of one of `rules` (indices) and fire the first usable rule there.
+    fn go_fire(&self, rules: &[u16], obs: &CraftingObs) -> Option<Action> {
+        let book = self.world.book();
+        let usable: Vec<&Rule> = rules
+            .iter()
+            .map(|&r| book.rule(usize::from(r)))
+            .filter(|r| self.usable(r, obs))
+            .collect();
+        if usable.is_empty() {
+            return None;
+        }
+        let at = |p: Pos| {
+            obs.cell(p).object.and_then(|o| {
+                matches!(o.kind, ObjectKind::Font | ObjectKind::Station)
+                    .then(|| usable.iter().find(|r| r.location == o.name))
+                    .flatten()
+            })
+        };
+        go(
+            obs,
+            |p| at(p).is_some(),
+            |p| at(p).and_then(|r| Action::of_verb(r.verb)),
+        )
+    }
+
+    fn obtain(&self, name: NameId, obs: &CraftingObs) -> Option<Action> {
+        if obs.count(name) > 0 || self.world.kind(name) != NameKind::Item {
+            return None;
+        }
+        let ground = |p: Pos| {
+            obs.cell(p).object.is_some_and(|o| {
+                o.name == name && matches!(o.kind, ObjectKind::Item | ObjectKind::Key)
+            })
+        };
+        if (0..CELLS).any(|i| ground(Pos::from_index(i))) {
+            return go(obs, ground, |_| Some(Action::Grab));
+        }
+        self.go_fire(self.world.book().producers(name), obs)
+    }
+
+    fn remove(&self, name: NameId, obs: &CraftingObs) -> Option<Action> {
+        match self.world.kind(name) {
+            NameKind::Item if obs.count(name) > 0 => {
+                self.go_fire(&self.consumers[name.index()], obs)
+            }
+            NameKind::Font => {
+                let depleting = obs
+                    .cells_with(name)
+                    .any(|p| obs.cell(p).uses_left().is_some());
+                if depleting {
+                    self.go_fire(self.world.book().rules_at(name), obs)
+                } else {
+                    None
+                }
+            }
+            _ => None,
+        }
+    }
+}
+
+/// NAV to the nearest cell satisfying `target`, then `arrive` there; opens the door when it
+/// is in the way. `None` when no target exists or cannot be reached.
+fn go(
+    obs: &CraftingObs,
+    target: impl Fn(Pos) -> bool,
+    arrive: impl Fn(Pos) -> Option<Action>,
+) -> Option<Action> {
+    let paths = Paths::from_agent(obs);
+    match paths.nearest(&target) {
+        Some(p) if p == obs.agent() => arrive(p),
+        Some(p) => paths.first_move(p),
+        None if (0..CELLS).any(|i| target(Pos::from_index(i))) => open_door(obs, &paths),
+        None => None,
+    }
+}
+
+/// The next step towards opening the closed door (spec §11, NAV step 2).
+fn open_door(obs: &CraftingObs, paths: &Paths) -> Option<Action> {
+    if obs.door_open() {
+        return None;
+    }
+    let agent = obs.agent();
+    let toward = |p: Pos| {
+        if p == agent {
+            None
+        } else {
+            paths.first_move(p)
+        }
+    };
+    match obs.gate() {
+        Gate::Switch => {
+            let s = obs.switch_cell()?;
+            if s == agent {
+                Some(Action::Toggle)
+            } else {
+                toward(s)
+            }
+        }
+        Gate::Key if !obs.has_key() => {
+            let key = paths.nearest(|p| {
+                obs.cell(p)
+                    .object
+                    .is_some_and(|o| o.kind == ObjectKind::Key)
+            })?;
+            if key == agent {
+                Some(Action::Grab)
+            } else {
+                toward(key)
+            }
+        }
+        Gate::Key => {
+            let door = obs.wall().door();
+            if agent.is_adjacent(door) {
+                Some(Action::Toggle)
+            } else {
+                toward(paths.nearest(|p| p.is_adjacent(door))?)
+            }
+        }
+    }
+}
+
+impl Behaviours<CraftingObs> for CraftingBehaviours {
+    fn candidates(&self, state: &AbstractState) -> Vec<Behaviour> {
+        single_item_behaviours(state, attr::NAMES.len())
+    }
+
+    fn act(&mut self, behaviour: &Behaviour, _state: &AbstractState, obs: &CraftingObs) -> usize {
+        match self.script(behaviour, obs) {
+            Some(a) => a.index(),
+            None => below(&mut self.rng, NUM_ACTIONS as u32) as usize,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::crafting::{CraftingConfig, CraftingEnv, CraftingTask, Scenario, Wall};
+    use mead_abstraction::Env;
+
+    fn env(agent: Pos) -> CraftingEnv {
+        let mut env = CraftingEnv::new(CraftingTask::TwoSteps.world(), CraftingConfig::default());
+        let scenario = Scenario {
+            spawn: 0,
+            wall: Wall {
+                vertical: true,
+                line: 3,
+                opening: 0,
+                side: -1,
+            },
+            gate: Gate::Switch,
+            gate_pos: agent,
+            agent,
+            objects: Vec::new(),
+            inventory: Vec::new(),
+        };
+        env.reset_to(&scenario).expect("valid");
+        env
+    }
+
+    #[test]
+    fn the_bfs_stops_at_the_closed_door_and_goes_through_the_open_one() {
+        let mut env = env(Pos::new(0, 4));
+        let paths = Paths::from_agent(env.observation());
+        assert_eq!(paths.distance(Pos::new(0, 4)), Some(0));
+        assert_eq!(paths.distance(Pos::new(2, 0)), Some(6));
+        assert_eq!(
+            paths.distance(Pos::new(4, 0)),
+            None,
+            "behind the closed door"
+        );
+        assert_eq!(paths.distance(Pos::new(3, 2)), None, "a Block");
+        assert_eq!(paths.first_move(Pos::new(2, 0)), Some(Action::Down));
+        env.step(Action::Toggle.index()).expect("running");
+        let paths = Paths::from_agent(env.observation());
+        assert_eq!(paths.distance(Pos::new(3, 0)), Some(7), "the door cell");
+        assert_eq!(paths.distance(Pos::new(4, 4)), Some(12));
+        let nearest = paths.nearest(|p| p.x == 4);
+        assert_eq!(nearest, Some(Pos::new(4, 0)));
+    }
+}
