@@ -9,6 +9,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use mead_abstraction::Env;
 use mead_abstraction::rng::{below, component_rng};
+use mead_envs::crafting::{CraftingEnv, CraftingTask};
 use mead_envs::minihack::expert::{DirRule, Expert};
 use mead_envs::minihack::nle::{NleConfig, NleEnv, find_python};
 use mead_envs::minihack::{LiteEnv, NleObs, Task};
@@ -124,6 +125,42 @@ fn measure<E: Env<Obs = NleObs>>(
         resets_per_s,
         expert_steps_per_s,
     })
+}
+
+/// Random-policy steps and resets per second of a crafting task.
+fn crafting(task: CraftingTask, steps: u64, resets: u64) -> Result<(f64, f64)> {
+    let mut env = CraftingEnv::new(task.world(), Default::default());
+    let mut rng = component_rng(0, "bench");
+    let n = env.num_actions() as u32;
+    let mut seed = 0u64;
+    env.reset(seed)?;
+    let t = Instant::now();
+    for _ in 0..steps {
+        if env.step(below(&mut rng, n) as usize)?.done() {
+            seed += 1;
+            env.reset(seed)?;
+        }
+    }
+    let steps_per_s = steps as f64 / t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    for s in 0..resets {
+        env.reset(s)?;
+    }
+    Ok((steps_per_s, resets as f64 / t.elapsed().as_secs_f64()))
+}
+
+/// Prints the crafting tasks' throughput.
+fn print_crafting(o: &Options) -> Result<()> {
+    println!(
+        "\ncrafting: {} random steps (resets included), {} resets per task",
+        o.steps, o.resets
+    );
+    println!("{:16} {:>15} {:>13}", "task", "random steps/s", "resets/s");
+    for task in CraftingTask::ALL {
+        let (steps, resets) = crafting(task, o.steps, o.resets)?;
+        println!("{:16} {:>15.0} {:>13.0}", task.slug(), steps, resets);
+    }
+    Ok(())
 }
 
 /// A Python that imports `nle` and `minihack`, found as the bridge finds it.
@@ -249,6 +286,7 @@ pub fn run(root: &Path, o: &Options) -> Result<()> {
         .iter()
         .map(|&t| measure(&mut LiteEnv::new(t), t, o.steps, o.resets))
         .collect::<Result<_>>()?;
+    print_crafting(o)?;
     if o.real_steps == 0 {
         println!("real: skipped (--no-real)");
         print_table(
