@@ -51,7 +51,7 @@ fn an_experiment_on_the_real_game_survives_killed_bridges() {
     }
     let config = ExperimentConfig::from_str_with(
         "name = \"real-crash\"\ntask = \"minihack-real/levitate-potion\"\nseeds = [0]\n\
-         [agent]\nmodel = \"count\"\ntotal_frames = 20000\nframes_per_round = 2500\n\
+         [agent]\nmodel = \"count\"\ntotal_frames = 30000\nframes_per_round = 2500\n\
          eval_episodes = 20\n",
         "real-crash.toml",
         &[],
@@ -60,7 +60,8 @@ fn an_experiment_on_the_real_game_survives_killed_bridges() {
     let out = std::env::temp_dir().join(format!("mead-real-crash-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
 
-    // Kill -9 a bridge that has run for a while (so it is mid-run, not starting), three times.
+    // Kill -9 a bridge that has run for a while (mostly mid-episode; one killed while it
+    // restarts loses an episode the same way), three times.
     let running = Arc::new(AtomicBool::new(true));
     let killer = {
         let running = running.clone();
@@ -77,7 +78,7 @@ fn an_experiment_on_the_real_game_survives_killed_bridges() {
                 }
                 let ripe = seen.iter().find(|(pid, since)| {
                     !killed.contains(pid)
-                        && since.elapsed() > Duration::from_secs(3)
+                        && since.elapsed() > Duration::from_secs(2)
                         && children().contains(pid)
                 });
                 if let Some(&(pid, _)) = ripe
@@ -113,8 +114,8 @@ fn an_experiment_on_the_real_game_survives_killed_bridges() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    assert_eq!(lines.len(), 8, "every round written:\n{metrics}");
-    assert!(lines.last().unwrap().frames >= 20000);
+    assert_eq!(lines.len(), 12, "every round written:\n{metrics}");
+    assert!(lines.last().unwrap().frames >= 30000);
     let lost = lines.last().unwrap().interrupted_episodes;
     assert!(
         lost >= 1 && lost <= kills as u64,

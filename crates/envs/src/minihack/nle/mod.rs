@@ -157,13 +157,6 @@ impl std::fmt::Debug for NleEnv {
     }
 }
 
-fn backend(context: &str, e: BridgeError) -> EnvError {
-    EnvError::Backend {
-        context: context.to_owned(),
-        source: Box::new(e),
-    }
-}
-
 impl NleEnv {
     /// Starts the real game of `task`: fails (with the reason) if the bridge cannot run it.
     pub fn new(task: Task, config: NleConfig) -> Result<Self, BridgeError> {
@@ -334,8 +327,12 @@ impl Env for NleEnv {
 
     fn reset(&mut self, seed: u64) -> Result<(&NleObs, NleInfo), EnvError> {
         if self.process.is_none() {
-            self.start()
-                .map_err(|e| backend("restarting the bridge", e))?;
+            // The first start happened in `new`; a restart that fails (the machine is busy, the
+            // new process was killed too) loses this episode like a crash does, and the caller
+            // decides how many losses in a row it tolerates.
+            self.start().map_err(|e| EnvError::Interrupted {
+                reason: format!("restarting the bridge: {e}"),
+            })?;
             self.restarts += u32::from(self.reset_once);
         }
         // NetHack's two seeds (core, disp) from the episode seed; they apply to this reset.
