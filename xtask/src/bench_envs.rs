@@ -77,14 +77,8 @@ impl Throughput {
     };
 }
 
-/// Random-policy steps, resets and expert steps per second of `env`; the expert plays
-/// `steps / 4` steps.
-fn measure<E: Env<Obs = NleObs>>(
-    env: &mut E,
-    task: Task,
-    steps: u64,
-    resets: u64,
-) -> Result<Throughput> {
+/// Uniformly random steps per second (resets included) and resets per second of any env.
+fn random_and_resets<E: Env>(env: &mut E, steps: u64, resets: u64) -> Result<(f64, f64)> {
     let mut rng = component_rng(0, "bench");
     let n = env.num_actions() as u32;
     let mut seed = 0u64;
@@ -96,13 +90,23 @@ fn measure<E: Env<Obs = NleObs>>(
             env.reset(seed)?;
         }
     }
-    let random_steps_per_s = steps as f64 / t.elapsed().as_secs_f64();
-
+    let steps_per_s = steps as f64 / t.elapsed().as_secs_f64();
     let t = Instant::now();
     for s in 0..resets {
         env.reset(s)?;
     }
-    let resets_per_s = resets as f64 / t.elapsed().as_secs_f64();
+    Ok((steps_per_s, resets as f64 / t.elapsed().as_secs_f64()))
+}
+
+/// Random-policy steps, resets and expert steps per second of `env`; the expert plays
+/// `steps / 4` steps.
+fn measure<E: Env<Obs = NleObs>>(
+    env: &mut E,
+    task: Task,
+    steps: u64,
+    resets: u64,
+) -> Result<Throughput> {
+    let (random_steps_per_s, resets_per_s) = random_and_resets(env, steps, resets)?;
 
     let mut expert = Expert::new(task, DirRule::Best, 0);
     let (mut played, mut seed) = (0u64, 0u64);
@@ -127,28 +131,6 @@ fn measure<E: Env<Obs = NleObs>>(
     })
 }
 
-/// Random-policy steps and resets per second of a crafting task.
-fn crafting(task: CraftingTask, steps: u64, resets: u64) -> Result<(f64, f64)> {
-    let mut env = CraftingEnv::new(task.world(), Default::default());
-    let mut rng = component_rng(0, "bench");
-    let n = env.num_actions() as u32;
-    let mut seed = 0u64;
-    env.reset(seed)?;
-    let t = Instant::now();
-    for _ in 0..steps {
-        if env.step(below(&mut rng, n) as usize)?.done() {
-            seed += 1;
-            env.reset(seed)?;
-        }
-    }
-    let steps_per_s = steps as f64 / t.elapsed().as_secs_f64();
-    let t = Instant::now();
-    for s in 0..resets {
-        env.reset(s)?;
-    }
-    Ok((steps_per_s, resets as f64 / t.elapsed().as_secs_f64()))
-}
-
 /// Prints the crafting tasks' throughput.
 fn print_crafting(o: &Options) -> Result<()> {
     println!(
@@ -157,7 +139,8 @@ fn print_crafting(o: &Options) -> Result<()> {
     );
     println!("{:16} {:>15} {:>13}", "task", "random steps/s", "resets/s");
     for task in CraftingTask::ALL {
-        let (steps, resets) = crafting(task, o.steps, o.resets)?;
+        let mut env = CraftingEnv::new(task.world(), Default::default());
+        let (steps, resets) = random_and_resets(&mut env, o.steps, o.resets)?;
         println!("{:16} {:>15.0} {:>13.0}", task.slug(), steps, resets);
     }
     Ok(())
