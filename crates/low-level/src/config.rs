@@ -1,0 +1,277 @@
+//! PPO's hyper-parameters, with CleanRL's `ppo.py` values as defaults.
+
+use serde::{Deserialize, Serialize};
+
+use crate::PpoError;
+
+/// The nonlinearity between hidden layers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Activation {
+    /// tanh, the usual choice for PPO's small MLPs (the default).
+    #[default]
+    Tanh,
+    /// max(0, x).
+    Relu,
+}
+
+/// Hyper-parameters of PPO (Schulman et al., 2017) for discrete, masked actions.
+///
+/// `Default` gives CleanRL's `ppo.py` values (Huang et al., "The 37 implementation details of
+/// PPO") except where marked. A config read from TOML or JSON refuses unknown keys, and
+/// [`validate`](Self::validate) names the first out-of-range field.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoConfig {
+    /// Steps per environment copy in each rollout (default 128); a rollout holds
+    /// `n_steps × num_envs` transitions.
+    pub n_steps: usize,
+    /// Discount γ (default 0.99).
+    pub gamma: f64,
+    /// GAE's λ (default 0.95).
+    pub gae_lambda: f64,
+    /// Passes over each rollout (default 4).
+    pub n_epochs: usize,
+    /// Minibatches per pass; the rollout size must be a multiple (default 4).
+    pub n_minibatches: usize,
+    /// Clip range ε of the surrogate objective, and of the value if `clip_value_loss`
+    /// (default 0.2).
+    pub clip_coef: f64,
+    /// Clip the value loss around the rollout's values, as CleanRL does (default true).
+    pub clip_value_loss: bool,
+    /// Weight of the value loss (default 0.5).
+    pub vf_coef: f64,
+    /// Weight of the entropy bonus (default 0.01).
+    pub ent_coef: f64,
+    /// Normalise the advantages within each minibatch (default true).
+    pub normalize_advantages: bool,
+    /// Adam learning rate (default 2.5e-4).
+    pub learning_rate: f64,
+    /// Anneal the learning rate linearly to 0 over each [`train`](crate::Ppo::train) call
+    /// (default false; CleanRL anneals, but behaviour learning trains in many short calls).
+    pub anneal_lr: bool,
+    /// Adam ε (default 1e-5, which is also burn's default).
+    pub adam_eps: f32,
+    /// Clip the global L2 norm of the gradient to this value; `None` turns clipping off
+    /// (default 0.5).
+    pub max_grad_norm: Option<f64>,
+    /// Stop an update's epochs early once the approximate KL of a minibatch exceeds this;
+    /// `None` never stops early (default `None`).
+    pub target_kl: Option<f64>,
+    /// Widths of the hidden layers of both the actor and the critic MLP (default [64, 64]).
+    pub hidden_sizes: Vec<usize>,
+    /// The hidden nonlinearity (default tanh).
+    pub activation: Activation,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            n_steps: 128,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            n_epochs: 4,
+            n_minibatches: 4,
+            clip_coef: 0.2,
+            clip_value_loss: true,
+            vf_coef: 0.5,
+            ent_coef: 0.01,
+            normalize_advantages: true,
+            learning_rate: 2.5e-4,
+            anneal_lr: false,
+            adam_eps: 1e-5,
+            max_grad_norm: Some(0.5),
+            target_kl: None,
+            hidden_sizes: vec![64, 64],
+            activation: Activation::Tanh,
+        }
+    }
+}
+
+fn bad(field: &'static str, reason: impl Into<String>) -> PpoError {
+    PpoError::InvalidConfig {
+        field,
+        reason: reason.into(),
+    }
+}
+
+fn positive_number(field: &'static str, value: f64) -> Result<(), PpoError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(
+            field,
+            format!("must be a positive number, got {value}"),
+        ))
+    }
+}
+
+fn non_negative_number(field: &'static str, value: f64) -> Result<(), PpoError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(bad(
+            field,
+            format!("must be a non-negative number, got {value}"),
+        ))
+    }
+}
+
+impl PpoConfig {
+    /// Checks every field's range; the error names the first offending field.
+    pub fn validate(&self) -> Result<(), PpoError> {
+        for (field, value) in [
+            ("n_steps", self.n_steps),
+            ("n_epochs", self.n_epochs),
+            ("n_minibatches", self.n_minibatches),
+        ] {
+            if value == 0 {
+                return Err(bad(field, "must be positive"));
+            }
+        }
+        for (field, value) in [("gamma", self.gamma), ("gae_lambda", self.gae_lambda)] {
+            if !(0.0..=1.0).contains(&value) {
+                return Err(bad(field, format!("must lie in [0, 1], got {value}")));
+            }
+        }
+        positive_number("clip_coef", self.clip_coef)?;
+        non_negative_number("vf_coef", self.vf_coef)?;
+        non_negative_number("ent_coef", self.ent_coef)?;
+        positive_number("learning_rate", self.learning_rate)?;
+        positive_number("adam_eps", f64::from(self.adam_eps))?;
+        if let Some(norm) = self.max_grad_norm {
+            positive_number("max_grad_norm", norm)?;
+        }
+        if let Some(kl) = self.target_kl {
+            positive_number("target_kl", kl)?;
+        }
+        if self.hidden_sizes.contains(&0) {
+            return Err(bad(
+                "hidden_sizes",
+                format!("every width must be positive, got {:?}", self.hidden_sizes),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks that a rollout of `num_envs` copies splits into `n_minibatches` equal
+    /// minibatches.
+    pub fn validate_for(&self, num_envs: usize) -> Result<(), PpoError> {
+        self.validate()?;
+        if num_envs == 0 {
+            return Err(PpoError::NoEnvs);
+        }
+        let batch = self.n_steps * num_envs;
+        if !batch.is_multiple_of(self.n_minibatches) || batch < self.n_minibatches {
+            return Err(bad(
+                "n_minibatches",
+                format!(
+                    "({}) must divide the rollout size n_steps × num_envs = {} × {num_envs} = {batch}",
+                    self.n_minibatches, self.n_steps
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Transitions per rollout for `num_envs` copies.
+    pub fn batch_size(&self, num_envs: usize) -> usize {
+        self.n_steps * num_envs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field_of(config: &PpoConfig) -> &'static str {
+        match config.validate_for(4) {
+            Err(PpoError::InvalidConfig { field, .. }) => field,
+            other => panic!("expected an invalid config, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_defaults_are_valid() {
+        PpoConfig::default().validate_for(8).unwrap();
+    }
+
+    #[test]
+    fn out_of_range_fields_are_named() {
+        let d = PpoConfig::default;
+        let cases = [
+            (PpoConfig { n_steps: 0, ..d() }, "n_steps"),
+            (PpoConfig { gamma: 1.5, ..d() }, "gamma"),
+            (
+                PpoConfig {
+                    gae_lambda: -0.1,
+                    ..d()
+                },
+                "gae_lambda",
+            ),
+            (
+                PpoConfig {
+                    clip_coef: 0.0,
+                    ..d()
+                },
+                "clip_coef",
+            ),
+            (
+                PpoConfig {
+                    ent_coef: f64::NAN,
+                    ..d()
+                },
+                "ent_coef",
+            ),
+            (
+                PpoConfig {
+                    learning_rate: -1.0,
+                    ..d()
+                },
+                "learning_rate",
+            ),
+            (
+                PpoConfig {
+                    adam_eps: 0.0,
+                    ..d()
+                },
+                "adam_eps",
+            ),
+            (
+                PpoConfig {
+                    max_grad_norm: Some(0.0),
+                    ..d()
+                },
+                "max_grad_norm",
+            ),
+            (
+                PpoConfig {
+                    hidden_sizes: vec![64, 0],
+                    ..d()
+                },
+                "hidden_sizes",
+            ),
+            (
+                PpoConfig {
+                    n_steps: 3,
+                    n_minibatches: 5,
+                    ..d()
+                },
+                "n_minibatches",
+            ),
+        ];
+        for (config, field) in cases {
+            assert_eq!(field_of(&config), field);
+        }
+    }
+
+    #[test]
+    fn an_unknown_key_is_refused() {
+        let err = serde_json::from_str::<PpoConfig>(r#"{"gama": 0.9}"#).unwrap_err();
+        assert!(err.to_string().contains("gama"), "{err}");
+        let ok: PpoConfig =
+            serde_json::from_str(r#"{"gamma": 0.9, "activation": "relu"}"#).unwrap();
+        assert_eq!((ok.gamma, ok.activation), (0.9, Activation::Relu));
+        assert_eq!(ok.n_steps, PpoConfig::default().n_steps);
+    }
+}

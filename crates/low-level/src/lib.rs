@@ -1,0 +1,60 @@
+//! Low-level learning for MEAD (GX-Chen, Marino and Fergus, ICLR 2025): proximal policy
+//! optimisation over primitive actions, with per-state action masks.
+//!
+//! [`Ppo`] is the learner: an actor-critic MLP in burn (Flex CPU backend) with a categorical
+//! policy over the legal actions, trained by clipped-surrogate PPO with GAE(γ, λ), per-minibatch
+//! advantage normalisation, an entropy bonus, global gradient-norm clipping and Adam.
+//! [`PpoConfig`] holds the hyper-parameters (CleanRL's defaults) and refuses out-of-range
+//! values by name. [`Ppo::train`] returns one [`UpdateStats`] per update, and
+//! [`Ppo::save`]/[`Ppo::load`] keep a learner in a folder.
+//!
+//! Environments are learned from through [`VecEnv`]: N copies stepped together, fixed-size
+//! `f32` observations, discrete actions with per-copy masks, rewards and terminated/truncated
+//! flags, with the autoreset convention described at [`VecEnv`] (an ended
+//! copy hands back its last step's reward and flags, its final observation for bootstrapping
+//! a truncation, and the next episode's first observation). [`SyncVecEnv`] builds one from N
+//! copies of a single [`LearningEnv`], each seeded from its own ChaCha stream of the run seed.
+//! The [`probes`] are the standard PPO debugging environments, one per part of the learner.
+//!
+//! ```
+//! use mead_low_level::probes::ActionReward;
+//! use mead_low_level::{Ppo, PpoConfig, SyncVecEnv};
+//!
+//! // Probe 4: action 0 pays +1, action 1 pays −1.
+//! let mut env = SyncVecEnv::from_fn(4, 7, |_| ActionReward::default());
+//! let config = PpoConfig { n_steps: 16, learning_rate: 1e-2, ..PpoConfig::default() };
+//! let mut ppo = Ppo::new(config, 1, 2, 42)?;
+//! let stats = ppo.train(&mut env, 1024, |s| {
+//!     if let Some(r) = s.mean_episode_return { println!("update {}: return {r:.2}", s.update) }
+//! })?;
+//! assert_eq!(stats.len(), 16);
+//!
+//! let out = ppo.evaluate(&[0.0], &[true, true])?;
+//! assert!(out.probs[0] > 0.9, "π(0) = {}", out.probs[0]);
+//! # Ok::<(), mead_low_level::PpoError>(())
+//! ```
+
+mod checkpoint;
+mod clip;
+mod config;
+mod error;
+mod gae;
+mod init;
+mod network;
+mod policy;
+mod ppo;
+pub mod probes;
+mod rollout;
+mod stats;
+mod sync_vec_env;
+mod update;
+mod vec_env;
+
+pub use checkpoint::{PPO_FILE, PPO_WEIGHTS_FILE};
+pub use config::{Activation, PpoConfig};
+pub use error::PpoError;
+pub use policy::PolicyOutput;
+pub use ppo::Ppo;
+pub use stats::UpdateStats;
+pub use sync_vec_env::SyncVecEnv;
+pub use vec_env::{LearningEnv, Outcome, VecEnv, VecStep};
