@@ -12,10 +12,12 @@
 //! - `bench envs [--steps N] [--resets N] [--real-steps N] [--real-resets N] [--no-real]`:
 //!   steps/s and resets/s of every lite MiniHack task under a uniform random policy and under
 //!   the scripted expert, next to the real game (lite/real ratios) when `nle` and `minihack`
-//!   are importable.
+//!   are importable, and the crafting tasks.
+//! - `bench ppo [--steps N] [--envs N]`: PPO's frames/s and updates/s on a probe environment.
 
 mod bench_envs;
 mod bench_mead;
+mod bench_ppo;
 mod experiment;
 mod setup_minihack;
 
@@ -47,7 +49,11 @@ commands:
       50k-frame run (--run-frames 0 skips it)
   bench envs [--steps N] [--resets N] [--real-steps N] [--real-resets N] [--no-real]
       throughput of every lite MiniHack task (random policy, resets, expert), next to the
-      real game when `nle` and `minihack` are importable (set MEAD_PYTHON to pick a Python)";
+      real game when `nle` and `minihack` are importable (set MEAD_PYTHON to pick a Python),
+      and the crafting tasks
+  bench ppo [--steps N] [--envs N]
+      PPO's environment frames/s and updates/s on a probe environment with the default
+      hyper-parameters, against random actions on the same environment";
 
 /// The workspace root (xtask lives one level below it).
 fn root() -> PathBuf {
@@ -95,7 +101,10 @@ fn main() -> Result<()> {
             bench_envs::run(&root(), &options)
         }
         ["bench", "mead", ..] => bench_mead::run(&bench_mead::Options::parse(&args[2..])?),
-        ["bench", other, ..] => bail!("unknown benchmark {other:?}; known: envs, mead\n\n{USAGE}"),
+        ["bench", "ppo", ..] => bench_ppo::run(&bench_ppo::Options::parse(&args[2..])?),
+        ["bench", other, ..] => {
+            bail!("unknown benchmark {other:?}; known: envs, mead, ppo\n\n{USAGE}")
+        }
         ["help" | "--help" | "-h"] | [] => {
             println!("{USAGE}");
             Ok(())
