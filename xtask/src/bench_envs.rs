@@ -38,13 +38,7 @@ impl Options {
         };
         let mut it = args.iter();
         while let Some(flag) = it.next() {
-            let mut value = |name: &str| -> Result<u64> {
-                let v = it
-                    .next()
-                    .with_context(|| format!("{name} needs a number"))?;
-                v.parse()
-                    .with_context(|| format!("{name} {v:?}: not a whole number"))
-            };
+            let mut value = |name: &str| crate::args::number(&mut it, name);
             match flag.as_str() {
                 "--steps" => o.steps = value("--steps")?.max(1),
                 "--resets" => o.resets = value("--resets")?.max(1),

@@ -5,7 +5,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use mead_abstraction::embedding::HashedTextEmbedder;
 use mead_abstraction::{AbstractState, Behaviour, Behaviours, ObjectMap, SuccessModel};
 use mead_agents::{CountLearner, ExplorerKind, MeadAgent, MeadConfig};
@@ -34,13 +34,7 @@ impl Options {
         };
         let mut it = args.iter();
         while let Some(flag) = it.next() {
-            let mut value = |name: &str| -> Result<u64> {
-                let v = it
-                    .next()
-                    .with_context(|| format!("{name} needs a number"))?;
-                v.parse()
-                    .with_context(|| format!("{name} {v:?}: not a whole number"))
-            };
+            let mut value = |name: &str| crate::args::number(&mut it, name);
             match flag.as_str() {
                 "--run-frames" => o.run_frames = value("--run-frames")?,
                 "--data-frames" => o.data_frames = value("--data-frames")?.max(1),

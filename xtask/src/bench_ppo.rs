@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use mead_abstraction::rng::{below, component_rng};
 use mead_low_level::probes::ObsActionReward;
 use mead_low_level::{Ppo, PpoConfig, SyncVecEnv, VecEnv, VecStep};
@@ -27,13 +27,7 @@ impl Options {
         };
         let mut it = args.iter();
         while let Some(flag) = it.next() {
-            let mut value = |name: &str| -> Result<u64> {
-                let v = it
-                    .next()
-                    .with_context(|| format!("{name} needs a number"))?;
-                v.parse()
-                    .with_context(|| format!("{name} {v:?}: not a whole number"))
-            };
+            let mut value = |name: &str| crate::args::number(&mut it, name);
             match flag.as_str() {
                 "--steps" => o.steps = value("--steps")?.max(1),
                 "--envs" => o.envs = value("--envs")?.max(1) as usize,

@@ -15,6 +15,7 @@
 //!   are importable, and the crafting tasks.
 //! - `bench ppo [--steps N] [--envs N]`: PPO's frames/s and updates/s on a probe environment.
 
+mod args;
 mod bench_envs;
 mod bench_mead;
 mod bench_ppo;

@@ -34,7 +34,7 @@
 //! )?;
 //! while !agent.finished() {
 //!     let report = agent.run_round()?;
-//!     assert!(report.frames <= 500 + 8);
+//!     assert!(report.metrics.frames <= 500 + 8);
 //! }
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -51,6 +51,7 @@ pub use explorer::{Explorer, ExplorerKind};
 pub use learner::{FitSummary, Learner, accuracy};
 pub use learners::{AttentionLearner, CountLearner};
 pub use mead::{
-    EvalEpisode, MAX_CONSECUTIVE_INTERRUPTIONS, MeadAgent, MeadConfig, RoundReport, TraceStep,
+    EvalEpisode, MAX_CONSECUTIVE_INTERRUPTIONS, MeadAgent, MeadConfig, RoundMetrics, RoundReport,
+    TraceStep,
 };
 pub use memory::{Corrected, EpisodeMemory};

@@ -8,7 +8,7 @@ use mead_abstraction::{
     AbMdp, AbMdpError, AbstractState, Attribute, Behaviour, Behaviours, Env, EnvError, Goal,
     Identity, ObjectMap, TransitionStats,
 };
-use mead_planners::{DijkstraConfig, plan_to_goal};
+use mead_planners::{DijkstraConfig, Plan, plan_to_goal};
 use rand_chacha::rand_core::Rng as _;
 use serde::{Deserialize, Serialize};
 
@@ -59,6 +59,16 @@ pub struct EvalEpisode {
 /// What one round (collect, fit, evaluate) produced.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RoundReport {
+    /// The round's numbers.
+    pub metrics: RoundMetrics,
+    /// The evaluation episodes of this round.
+    pub episodes: Vec<EvalEpisode>,
+}
+
+/// The numbers of one round: all deterministic for a given config and seed (the experiments
+/// write one line of these per round).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RoundMetrics {
     /// The round, from 1.
     pub round: u32,
     /// Exploration frames so far.
@@ -87,8 +97,6 @@ pub struct RoundReport {
     /// ([`EnvError::Interrupted`], e.g. the real game's process crashed) and discarded.
     #[serde(default)]
     pub interrupted_episodes: u64,
-    /// The evaluation episodes of this round.
-    pub episodes: Vec<EvalEpisode>,
 }
 
 /// One abstract step of a traced evaluation episode.
@@ -228,24 +236,9 @@ where
         self.memory.clear();
         let mut steps = Vec::new();
         loop {
-            {
-                let map = self.eval.map();
-                self.learner.prepare(&state, &Self::describe(map));
-            }
-            let behaviours = self.eval.behaviours();
-            let candidates = |x: &AbstractState| behaviours.candidates(x);
-            let model = self
-                .memory
-                .corrected(self.learner.model(), self.config.episode_memory);
-            let plan = plan_to_goal(
-                &model,
-                &candidates,
-                &state,
-                &self.goal,
-                &self.config.dijkstra,
-            );
+            let plan = self.plan(&state);
             let mut unplanned = 0;
-            let b = self.plan_step(&state, &mut unplanned)?;
+            let b = self.follow(&state, plan.as_ref(), &mut unplanned)?;
             let out = self.eval.step(&b)?;
             self.memory.record(&state, &b, out.success);
             let done = out.done();
@@ -273,7 +266,7 @@ where
         let fit = self.fit()?;
         let episodes = self.evaluate()?;
         let n = episodes.len().max(1) as f64;
-        Ok(RoundReport {
+        let metrics = RoundMetrics {
             round: self.round,
             frames: self.frames,
             eval_frames: self.eval_frames,
@@ -287,8 +280,8 @@ where
             transitions: self.stats.transitions(),
             explore_episodes: self.explore_episodes,
             interrupted_episodes: self.interrupted_episodes,
-            episodes,
-        })
+        };
+        Ok(RoundReport { metrics, episodes })
     }
 
     fn describe(map: &M) -> impl Fn(Identity) -> String + '_ {
@@ -443,6 +436,12 @@ where
         state: &AbstractState,
         unplanned: &mut u32,
     ) -> Result<Behaviour, AgentError> {
+        let plan = self.plan(state);
+        self.follow(state, plan.as_ref(), unplanned)
+    }
+
+    /// Dijkstra's best plan from `state` to the goal under the episode-corrected model.
+    fn plan(&mut self, state: &AbstractState) -> Option<Plan> {
         {
             let map = self.eval.map();
             self.learner.prepare(state, &Self::describe(map));
@@ -452,18 +451,27 @@ where
         let model = self
             .memory
             .corrected(self.learner.model(), self.config.episode_memory);
-        let plan = plan_to_goal(
+        plan_to_goal(
             &model,
             &candidates,
             state,
             &self.goal,
             &self.config.dijkstra,
-        );
-        if let Some(b) = plan.and_then(|p| p.behaviours.first().copied()) {
+        )
+    }
+
+    /// The first behaviour of `plan`, or (no plan, counted in `unplanned`) a random candidate.
+    fn follow(
+        &mut self,
+        state: &AbstractState,
+        plan: Option<&Plan>,
+        unplanned: &mut u32,
+    ) -> Result<Behaviour, AgentError> {
+        if let Some(&b) = plan.and_then(|p| p.behaviours.first()) {
             return Ok(b);
         }
         *unplanned += 1;
-        let all = behaviours.candidates(state);
+        let all = self.eval.behaviours().candidates(state);
         if all.is_empty() {
             return Err(AgentError::NoCandidates(state.to_string()));
         }

@@ -134,23 +134,23 @@ fn lost_episodes_are_discarded_counted_and_learning_goes_on() {
     let last = last.unwrap();
     let lost = explore.lost_episodes.get() + eval.lost_episodes.get();
     assert!(explore.lost_episodes.get() > 10 && eval.lost_episodes.get() > 10);
-    assert_eq!(last.interrupted_episodes, lost);
+    assert_eq!(last.metrics.interrupted_episodes, lost);
     // Every frame of a lost episode is taken back; every other frame counts.
     assert_eq!(
         agent.frames(),
         explore.frames.get() - explore.lost_frames.get()
     );
     assert_eq!(
-        last.explore_episodes,
+        last.metrics.explore_episodes,
         explore.resets.get() - explore.lost_episodes.get()
     );
     // Evaluation replaces each lost episode: 100 whole episodes every round.
     assert_eq!(last.episodes.len(), 100);
     assert!(last.episodes.iter().all(|e| e.frames > 0));
     assert!(
-        last.eval_success >= 0.8,
+        last.metrics.eval_success >= 0.8,
         "final success {}",
-        last.eval_success
+        last.metrics.eval_success
     );
 }
 

@@ -27,7 +27,7 @@ fn learn(learner: impl Learner, frames: u64) -> Vec<f64> {
     .unwrap();
     let mut curve = Vec::new();
     while !agent.finished() {
-        curve.push(agent.run_round().unwrap().eval_success);
+        curve.push(agent.run_round().unwrap().metrics.eval_success);
     }
     curve
 }

@@ -59,7 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let r = agent.run_round()?;
         eprintln!(
             "round {} frames {} success {:.2}",
-            r.round, r.frames, r.eval_success
+            r.metrics.round, r.metrics.frames, r.metrics.eval_success
         );
         last = Some(r);
     }

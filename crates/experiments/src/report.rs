@@ -28,7 +28,8 @@ pub struct Summary {
     pub unique_transitions: f64,
 }
 
-fn read(dir: &Path) -> Result<Vec<MetricsLine>, ExperimentError> {
+/// Every line of a seed's `metrics.jsonl`.
+pub(crate) fn read_metrics(dir: &Path) -> Result<Vec<MetricsLine>, ExperimentError> {
     let path = dir.join(METRICS_FILE);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
@@ -57,7 +58,7 @@ pub fn summarize(experiment: &Path) -> Result<Summary, ExperimentError> {
                     .to_string_lossy()
                     .into_owned(),
             );
-            runs.push(read(&dir)?);
+            runs.push(read_metrics(&dir)?);
         }
     }
     if runs.is_empty() {

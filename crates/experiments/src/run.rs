@@ -7,11 +7,10 @@ use std::time::Instant;
 use mead_abstraction::rng::component_rng;
 use mead_abstraction::{AbMdp, AbstractState, Behaviours, Env, Goal, ObjectMap};
 use mead_agents::{
-    AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig, RoundReport,
+    AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig, RoundMetrics,
 };
 use mead_planners::{DijkstraConfig, MctsConfig, extract_world_graph};
 use rand_chacha::rand_core::Rng as _;
-use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
 use crate::config::{ExperimentConfig, ExplorerChoice, ModelKind};
@@ -32,58 +31,8 @@ pub struct RunOptions {
     pub progress: bool,
 }
 
-/// The deterministic part of a round: one line of `metrics.jsonl`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct MetricsLine {
-    /// The round, from 1.
-    pub round: u32,
-    /// Exploration frames so far.
-    pub frames: u64,
-    /// Evaluation frames so far.
-    pub eval_frames: u64,
-    /// Mean evaluation success.
-    pub eval_success: f64,
-    /// Mean evaluation return.
-    pub eval_return: f64,
-    /// The model's accuracy on the data after the fit.
-    pub model_accuracy: f64,
-    /// Optimizer steps of the fit.
-    pub fit_steps: u64,
-    /// Weight resets during the fit.
-    pub fit_resets: u32,
-    /// Distinct valid (identity, attribute, new attribute) transitions discovered.
-    pub unique_transitions: usize,
-    /// Distinct (X, b) pairs in the data.
-    pub pairs: usize,
-    /// Abstract transitions in the data.
-    pub transitions: u64,
-    /// Exploration episodes started (lost ones not included).
-    pub explore_episodes: u64,
-    /// Episodes lost to the environment so far (the real game's process crashed or hung),
-    /// discarded and replaced; 0 on the lite tasks.
-    #[serde(default)]
-    pub interrupted_episodes: u64,
-}
-
-impl From<&RoundReport> for MetricsLine {
-    fn from(r: &RoundReport) -> Self {
-        Self {
-            round: r.round,
-            frames: r.frames,
-            eval_frames: r.eval_frames,
-            eval_success: r.eval_success,
-            eval_return: r.eval_return,
-            model_accuracy: r.model_accuracy,
-            fit_steps: r.fit_steps,
-            fit_resets: r.fit_resets,
-            unique_transitions: r.unique_transitions,
-            pairs: r.pairs,
-            transitions: r.transitions,
-            explore_episodes: r.explore_episodes,
-            interrupted_episodes: r.interrupted_episodes,
-        }
-    }
-}
+/// One line of `metrics.jsonl`: the round's deterministic numbers.
+pub type MetricsLine = RoundMetrics;
 
 /// The agent settings of a config.
 pub fn mead_config(config: &ExperimentConfig) -> MeadConfig {
@@ -195,8 +144,9 @@ where
         let report = agent
             .run_round()
             .map_err(|e| ExperimentError::Agent(e.to_string()))?;
-        let line = serde_json::to_string(&MetricsLine::from(&report)).expect("metrics serialize");
-        let r = report.round as usize;
+        let line = serde_json::to_string(&report.metrics).expect("metrics serialize");
+        let m = &report.metrics;
+        let r = m.round as usize;
         if let Some(old) = written.get(r - 1) {
             if *old != line {
                 let lost = serde_json::from_str::<MetricsLine>(old)
@@ -215,7 +165,7 @@ where
         } else {
             let timing = format!(
                 "{{\"round\":{},\"round_seconds\":{:.3},\"wall_seconds\":{:.3}}}",
-                report.round,
+                m.round,
                 round_start.elapsed().as_secs_f64(),
                 started.elapsed().as_secs_f64()
             );
@@ -223,8 +173,8 @@ where
             for (i, e) in report.episodes.iter().enumerate() {
                 rows.push_str(&format!(
                     "{},{},{},{},{},{},{},{},{}\n",
-                    report.round,
-                    report.frames,
+                    m.round,
+                    m.frames,
                     i,
                     e.seed,
                     e.success,
@@ -240,17 +190,17 @@ where
             eprintln!(
                 "[{} seed {seed}] {} round {}/{rounds} frames {}/{} success {:.2} accuracy {:.3} fit {} steps, {:.1}s",
                 config.name,
-                bar(report.frames, config.agent.total_frames),
-                report.round,
-                report.frames,
+                bar(m.frames, config.agent.total_frames),
+                m.round,
+                m.frames,
                 config.agent.total_frames,
-                report.eval_success,
-                report.model_accuracy,
-                report.fit_steps,
+                m.eval_success,
+                m.model_accuracy,
+                m.fit_steps,
                 round_start.elapsed().as_secs_f64()
             );
         }
-        tracing::info!(name = %config.name, seed, round = report.round, frames = report.frames, success = report.eval_success, "round done");
+        tracing::info!(name = %config.name, seed, round = m.round, frames = m.frames, success = m.eval_success, "round done");
     }
     let start: AbstractState = agent
         .sample_start()
@@ -285,17 +235,10 @@ fn bar(done: u64, total: u64) -> String {
 
 /// The (frames, success) curve of a finished or partial seed, from its metrics file.
 pub fn read_curve(dir: &Path) -> Result<Curve, ExperimentError> {
-    let path = dir.join(METRICS_FILE);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
-    text.lines()
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            let m: MetricsLine = serde_json::from_str(l)
-                .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
-            Ok((m.frames as f64, m.eval_success))
-        })
-        .collect()
+    Ok(crate::report::read_metrics(dir)?
+        .iter()
+        .map(|m| (m.frames as f64, m.eval_success))
+        .collect())
 }
 
 /// Writes `runs/<name>/learning_curve.svg` from the seeds that have metrics.
