@@ -124,7 +124,7 @@ where
             Status::Running => {}
         }
         let before = self.map.state().clone();
-        if !before.contains(behaviour.item) {
+        if !behaviour.applies_to(&before) {
             return Err(AbMdpError::NotApplicable {
                 behaviour: *behaviour,
                 state: before,

@@ -1,4 +1,5 @@
-//! Behaviours b = (item, new attribute), and the success test of an abstract transition.
+//! Behaviours b = (item, new attribute), single- or two-item, and the success test of an
+//! abstract transition.
 
 use std::fmt;
 
@@ -6,57 +7,228 @@ use serde::{Deserialize, Serialize};
 
 use crate::{AbstractState, Attribute, Item};
 
-/// A single-item behaviour b = (α⁽ⁱ⁾, ξ′) (paper §2.1): try to give one item a new attribute.
+/// One item's change inside a behaviour: give `item` the attribute `to`.
+///
+/// `to == item.attribute` is a *keep*: the item must still be there afterwards. Keeps only
+/// make sense as one half of a two-item behaviour (paper App. "Multi-Item Behaviours" counts
+/// them in its m^I attribute choices).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Change {
+    /// The item to change, as it is now.
+    pub item: Item,
+    /// The attribute it should have afterwards.
+    pub to: Attribute,
+}
+
+impl Change {
+    /// The change "give `item` the attribute `to`".
+    pub const fn new(item: Item, to: Attribute) -> Self {
+        Self { item, to }
+    }
+
+    /// The item x′ = (α, ξ′) the change creates.
+    pub const fn target(&self) -> Item {
+        self.item.with_attribute(self.to)
+    }
+
+    /// Whether the change keeps the item's attribute.
+    pub fn is_keep(&self) -> bool {
+        self.to == self.item.attribute
+    }
+}
+
+/// A behaviour (paper §2.1): b = (α⁽ⁱ⁾, ξ′) tries to give one item a new attribute; a
+/// two-item behaviour b = {(α⁽ⁱ⁾, ξ′), (α⁽ʲ⁾, ξ″)} (paper App. "Multi-Item Behaviours")
+/// names a second change in [`also`](Self::also) and succeeds only when both happen.
 ///
 /// The paper indexes the item by its slot i in the ordered set; in a multiset the slot is
 /// named by the item itself (identity *and* current attribute), which is what
 /// Δ(X, b) needs to know which copy changes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Behaviour {
-    /// The item to change, as it is now.
+    /// The (first) item to change, as it is now.
     pub item: Item,
     /// The attribute ξ′ it should have afterwards.
     pub to: Attribute,
+    /// The second item's change of a two-item behaviour; `None` for a single-item one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub also: Option<Change>,
 }
 
 impl Behaviour {
-    /// The behaviour "give `item` the attribute `to`".
+    /// The single-item behaviour "give `item` the attribute `to`".
     pub const fn new(item: Item, to: Attribute) -> Self {
-        Self { item, to }
+        Self {
+            item,
+            to,
+            also: None,
+        }
     }
 
-    /// The item x′ = (α⁽ⁱ⁾, ξ′) the behaviour tries to create.
+    /// The two-item behaviour made of changes `a` and `b`, in canonical order (so {a, b} and
+    /// {b, a} are the same behaviour).
+    pub fn pair(a: Change, b: Change) -> Self {
+        let (first, second) = if b < a { (b, a) } else { (a, b) };
+        Self {
+            item: first.item,
+            to: first.to,
+            also: Some(second),
+        }
+    }
+
+    /// The first change.
+    pub const fn first(&self) -> Change {
+        Change::new(self.item, self.to)
+    }
+
+    /// The changes: one, or two for a two-item behaviour.
+    pub fn changes(&self) -> impl Iterator<Item = Change> + '_ {
+        std::iter::once(self.first()).chain(self.also)
+    }
+
+    /// Whether the behaviour changes two items.
+    pub const fn is_two_item(&self) -> bool {
+        self.also.is_some()
+    }
+
+    /// The item x′ = (α⁽ⁱ⁾, ξ′) the (first) change creates.
     pub const fn target(&self) -> Item {
         self.item.with_attribute(self.to)
     }
 
+    /// The second change's target, for a two-item behaviour.
+    pub fn second_target(&self) -> Option<Item> {
+        self.also.map(|c| c.target())
+    }
+
+    /// Whether `state` holds the items the behaviour changes (two copies when both changes
+    /// name the same item).
+    pub fn applies_to(&self, state: &AbstractState) -> bool {
+        match self.also {
+            None => state.contains(self.item),
+            Some(c) if c.item == self.item => state.count(self.item) >= 2,
+            Some(c) => state.contains(self.item) && state.contains(c.item),
+        }
+    }
+
     /// The success test of an abstract transition (X, b, X′) (paper Eq. 1): X′ holds the
-    /// target item x′.
+    /// target item x′ (for a two-item behaviour: both targets).
     ///
-    /// For multisets we ask that X′ holds *more* copies of x′ than X did, so that a second
-    /// copy that already had ξ′ does not count as success. With unique identities (every
-    /// paper task but the Sandbox) this is exactly the paper's x′ ∈ X′.
+    /// For multisets we ask that X′ holds as many copies of each target as Δ(X, b) does, so
+    /// that a second copy that already had ξ′ does not count as success. For a single change
+    /// this is "more copies of x′ than X held"; with unique identities (every paper task but
+    /// the Sandbox) it is exactly the paper's x′ ∈ X′. A keep asks that the item is still
+    /// there.
     pub fn succeeded(&self, before: &AbstractState, after: &AbstractState) -> bool {
-        let target = self.target();
-        after.count(target) > before.count(target)
+        let Some(also) = self.also else {
+            let target = self.target();
+            return after.count(target) > before.count(target);
+        };
+        let Some(expected) = before.apply(self) else {
+            return false;
+        };
+        [self.target(), also.target()]
+            .into_iter()
+            .all(|t| after.count(t) >= expected.count(t))
     }
 }
 
 impl fmt::Display for Behaviour {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} -> {}", self.item, self.to)
+        write!(f, "{} -> {}", self.item, self.to)?;
+        if let Some(c) = self.also {
+            write!(f, " & {} -> {}", c.item, c.to)?;
+        }
+        Ok(())
     }
+}
+
+/// The `num_attributes` attributes.
+fn attributes(num_attributes: usize) -> impl Iterator<Item = Attribute> {
+    (0..num_attributes).map(|a| Attribute(u8::try_from(a).expect("at most 256 attributes")))
 }
 
 /// Every single-item behaviour of `state`: each distinct item paired with each of the
 /// `num_attributes` attributes other than its own (N × (m − 1) behaviours), in canonical order.
 pub fn single_item_behaviours(state: &AbstractState, num_attributes: usize) -> Vec<Behaviour> {
-    let mut out = Vec::with_capacity(state.len() * num_attributes.saturating_sub(1));
+    single_item_behaviours_with(state, |item| {
+        attributes(num_attributes)
+            .filter(|&to| to != item.attribute)
+            .collect()
+    })
+}
+
+/// The single-item behaviours of `state` whose new attributes `moves(item)` lists for each
+/// distinct item (a task whose attributes are counts offers only ±1, say), in canonical order.
+pub fn single_item_behaviours_with(
+    state: &AbstractState,
+    mut moves: impl FnMut(Item) -> Vec<Attribute>,
+) -> Vec<Behaviour> {
+    let mut out = Vec::with_capacity(state.len() * 2);
     for item in state.distinct() {
-        for a in 0..num_attributes {
-            let to = Attribute(u8::try_from(a).expect("at most 256 attributes"));
+        for to in moves(item) {
             if to != item.attribute {
                 out.push(Behaviour::new(item, to));
+            }
+        }
+    }
+    out
+}
+
+/// Every two-item behaviour of `state` (paper App. "Multi-Item Behaviours", I = 2): each
+/// pair of item slots with each of the m² attribute choices, less the pair that keeps both
+/// ((N choose 2) × m² − (N choose 2) behaviours, fewer when X holds duplicates).
+///
+/// A single-item change is the two-item behaviour that changes one item and keeps another,
+/// so this set is complete on its own: its success test sees what happened to both items.
+pub fn two_item_behaviours(state: &AbstractState, num_attributes: usize) -> Vec<Behaviour> {
+    two_item_behaviours_with(state, |item| {
+        attributes(num_attributes)
+            .filter(|&to| to != item.attribute)
+            .collect()
+    })
+}
+
+/// The two-item behaviours of `state` where each item of a pair either keeps its attribute
+/// or takes one of `moves(item)`, and at least one changes, in canonical order. Two copies
+/// of one item form a pair too.
+pub fn two_item_behaviours_with(
+    state: &AbstractState,
+    mut moves: impl FnMut(Item) -> Vec<Attribute>,
+) -> Vec<Behaviour> {
+    let items = state.items();
+    let options: Vec<Vec<Attribute>> = items
+        .iter()
+        .map(|&item| {
+            let mut to = vec![item.attribute];
+            to.extend(moves(item).into_iter().filter(|&a| a != item.attribute));
+            to
+        })
+        .collect();
+    let mut out = Vec::new();
+    for i in 0..items.len() {
+        // A slot holding the same item as the slot before it adds no new pairs of its own,
+        // except the pair of those two copies.
+        if i > 0 && items[i - 1] == items[i] {
+            continue;
+        }
+        for j in i + 1..items.len() {
+            if j > i + 1 && items[j - 1] == items[j] {
+                continue;
+            }
+            for &a in &options[i] {
+                for &b in &options[j] {
+                    let (x, y) = (Change::new(items[i], a), Change::new(items[j], b));
+                    if x.is_keep() && y.is_keep() {
+                        continue;
+                    }
+                    let behaviour = Behaviour::pair(x, y);
+                    // Two copies of one item: {a, b} and {b, a} are the same behaviour.
+                    if items[i] == items[j] && a > b {
+                        continue;
+                    }
+                    out.push(behaviour);
+                }
             }
         }
     }
@@ -95,6 +267,76 @@ mod tests {
         let x = AbstractState::new([item(1, 0), item(2, 1), item(2, 1)]);
         let bs = single_item_behaviours(&x, 3);
         assert_eq!(bs.len(), 4);
-        assert!(bs.iter().all(|b| b.to != b.item.attribute));
+        assert!(
+            bs.iter()
+                .all(|b| b.to != b.item.attribute && !b.is_two_item())
+        );
+    }
+
+    #[test]
+    fn a_two_item_behaviour_succeeds_only_when_both_changes_happen() {
+        // Crafting a plank from the last wood: plank 0 → 1 and wood 1 → 0.
+        let (wood, plank) = (item(1, 1), item(2, 0));
+        let x = AbstractState::new([wood, plank]);
+        let craft = Behaviour::pair(
+            Change::new(plank, Attribute(1)),
+            Change::new(wood, Attribute(0)),
+        );
+        let crafted = AbstractState::new([item(1, 0), item(2, 1)]);
+        assert_eq!(x.apply(&craft), Some(crafted.clone()));
+        assert!(craft.succeeded(&x, &crafted));
+        // "Plank 0 → 1 while the wood stays" fails when the wood was used up ...
+        let keep = Behaviour::pair(
+            Change::new(plank, Attribute(1)),
+            Change::new(wood, wood.attribute),
+        );
+        assert!(!keep.succeeded(&x, &crafted));
+        // ... and holds when it was not.
+        let kept = AbstractState::new([item(1, 1), item(2, 1)]);
+        assert!(keep.succeeded(&x, &kept));
+        assert!(!craft.succeeded(&x, &kept));
+        assert!(!craft.succeeded(&x, &x));
+    }
+
+    #[test]
+    fn pairs_are_canonical_and_display_both_changes() {
+        let a = Change::new(item(1, 0), Attribute(1));
+        let b = Change::new(item(2, 0), Attribute(2));
+        assert_eq!(Behaviour::pair(a, b), Behaviour::pair(b, a));
+        assert_eq!(Behaviour::pair(a, b).changes().count(), 2);
+        assert_eq!(
+            Behaviour::pair(b, a).to_string(),
+            "(#1, attr0) -> attr1 & (#2, attr0) -> attr2"
+        );
+    }
+
+    #[test]
+    fn two_item_behaviours_follow_the_papers_count() {
+        // N = 3 distinct items, m = 3: (3 choose 2) × 3² − 3 keep-keep pairs = 24.
+        let x = AbstractState::new([item(1, 0), item(2, 0), item(3, 0)]);
+        let bs = two_item_behaviours(&x, 3);
+        assert_eq!(bs.len(), 24);
+        let mut unique = bs.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), 24);
+        assert!(bs.iter().all(|b| b.applies_to(&x) && x.apply(b).is_some()));
+    }
+
+    #[test]
+    fn two_copies_of_an_item_make_one_pair_per_unordered_choice() {
+        let x = AbstractState::new([item(5, 0), item(5, 0)]);
+        let bs = two_item_behaviours(&x, 2);
+        // Choices for the two copies: {keep, 1} each, unordered, not both keep: {0,1}, {1,1}.
+        assert_eq!(bs.len(), 2);
+        let both = bs
+            .iter()
+            .find(|b| b.changes().all(|c| !c.is_keep()))
+            .unwrap();
+        assert_eq!(
+            x.apply(both),
+            Some(AbstractState::new([item(5, 1), item(5, 1)]))
+        );
+        assert!(!both.applies_to(&AbstractState::new([item(5, 0)])));
     }
 }

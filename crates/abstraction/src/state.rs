@@ -64,14 +64,19 @@ impl AbstractState {
     }
 
     /// Δ(X, b) (paper Eq. 2): one copy of the behaviour's item replaced by the item with the
-    /// new attribute. `None` when X does not hold the behaviour's item.
+    /// new attribute (for a two-item behaviour, both items replaced). `None` when X does not
+    /// hold the behaviour's items.
     pub fn apply(&self, behaviour: &Behaviour) -> Option<AbstractState> {
-        let at = self.items.binary_search(&behaviour.item).ok()?;
         let mut items = self.items.clone();
-        items.remove(at);
-        let target = behaviour.target();
-        let insert_at = items.partition_point(|x| *x < target);
-        items.insert(insert_at, target);
+        for change in behaviour.changes() {
+            let at = items.binary_search(&change.item).ok()?;
+            items.remove(at);
+        }
+        for change in behaviour.changes() {
+            let target = change.target();
+            let insert_at = items.partition_point(|x| *x < target);
+            items.insert(insert_at, target);
+        }
         Some(Self { items })
     }
 }

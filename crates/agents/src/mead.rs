@@ -85,7 +85,8 @@ pub struct RoundMetrics {
     pub fit_steps: u64,
     /// Weight resets during the fit.
     pub fit_resets: u32,
-    /// Distinct valid transitions discovered: (identity, attribute, new attribute) seen to succeed.
+    /// Distinct valid transitions discovered: (identity, attribute, new attribute) seen to succeed
+    /// (each changed item of a two-item behaviour counts).
     pub unique_transitions: usize,
     /// Distinct (X, b) pairs in the data.
     pub pairs: usize,
@@ -339,14 +340,14 @@ where
         };
         let out = self.explore.step(&b)?;
         self.stats.record(&state, &b, out.success);
-        if out.success
-            && self
-                .discovered
-                .insert((b.item.identity, b.item.attribute, b.to))
-        {
-            self.explore_log
-                .discovered
-                .push((b.item.identity, b.item.attribute, b.to));
+        if out.success {
+            // Each item change of the behaviour (keeps of a two-item one are no change).
+            for c in b.changes().filter(|c| !c.is_keep()) {
+                let triple = (c.item.identity, c.item.attribute, c.to);
+                if self.discovered.insert(triple) {
+                    self.explore_log.discovered.push(triple);
+                }
+            }
         }
         self.explore_log
             .transitions

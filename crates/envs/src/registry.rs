@@ -75,6 +75,16 @@ pub enum RegistryError {
         /// The family the call builds.
         family: &'static str,
     },
+    /// Behaviours may change one or two items, nothing else.
+    #[error(
+        "task {id:?}: behaviours change 1 or 2 items (paper App. \"Multi-Item Behaviours\"), not {items}"
+    )]
+    BehaviourItems {
+        /// The task id.
+        id: String,
+        /// The refused number of items.
+        items: u8,
+    },
 }
 
 fn agent(attribute: Attribute) -> Goal {
@@ -107,7 +117,7 @@ pub fn tasks() -> Vec<TaskSpec> {
         abstraction: AbstractionKind::MiniHackScripted,
         goal: minihack_goal(task),
     });
-    let crafting = CraftingTask::ALL.into_iter().map(|task| TaskSpec {
+    let crafting = CraftingTask::REGISTERED.into_iter().map(|task| TaskSpec {
         id: format!("crafting/{}", task.slug()),
         env: EnvKind::Crafting(task),
         abstraction: AbstractionKind::CraftingScripted,
@@ -187,11 +197,13 @@ impl TaskSpec {
     }
 
     /// A crafting task as an Ab-MDP (spec §10–§11), the behaviours' random stream seeded from
-    /// `behaviour_seed`; `k` is the unchanged-steps limit.
+    /// `behaviour_seed`; `k` is the unchanged-steps limit, and each behaviour changes
+    /// `behaviour_items` items (1, the paper's default, or 2: App. "Multi-Item Behaviours").
     pub fn make_crafting_abmdp(
         &self,
         behaviour_seed: u64,
         k: u32,
+        behaviour_items: u8,
     ) -> Result<CraftingAbMdp, RegistryError> {
         let task = self
             .crafting_task()
@@ -199,7 +211,19 @@ impl TaskSpec {
                 id: self.id.clone(),
                 family: "crafting",
             })?;
-        Ok(crate::crafting::make_abmdp(task, behaviour_seed, k)?)
+        if !(1..=2).contains(&behaviour_items) {
+            return Err(RegistryError::BehaviourItems {
+                id: self.id.clone(),
+                items: behaviour_items,
+            });
+        }
+        Ok(crate::crafting::make_world_abmdp(
+            task.world(),
+            task.config(),
+            &task.abstraction(behaviour_items),
+            behaviour_seed,
+            k,
+        )?)
     }
 }
 
@@ -230,10 +254,19 @@ mod tests {
             err.contains("\"crafting/2-steps\" is not a MiniHack task"),
             "{err}"
         );
-        assert!(crafting.make_crafting_abmdp(0, 8).is_ok());
+        assert!(crafting.make_crafting_abmdp(0, 8, 1).is_ok());
+        assert!(crafting.make_crafting_abmdp(0, 8, 2).is_ok());
+        let err = crafting
+            .make_crafting_abmdp(0, 8, 3)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("1 or 2 items") && err.contains("not 3"),
+            "{err}"
+        );
         let minihack = lookup("minihack/freeze-wand").unwrap();
         assert!(matches!(
-            minihack.make_crafting_abmdp(0, 8),
+            minihack.make_crafting_abmdp(0, 8, 1),
             Err(RegistryError::WrongFamily { .. })
         ));
     }

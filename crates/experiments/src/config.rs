@@ -175,6 +175,9 @@ pub struct EnvSection {
     pub start_timeout_s: f64,
     /// Seconds one reset or step may take before the episode counts as lost.
     pub step_timeout_s: f64,
+    /// Items one behaviour changes: 1 (the paper's default) or 2 (paper App. "Multi-Item
+    /// Behaviours"; scripted for the crafting tasks only).
+    pub behaviour_items: u8,
 }
 
 impl EnvSection {
@@ -369,6 +372,15 @@ impl ExperimentConfig {
                 return bad(key, "must be a number of seconds in (0, 86400]");
             }
         }
+        if !(1..=2).contains(&self.env.behaviour_items) {
+            return bad("env.behaviour_items", "must be 1 or 2");
+        }
+        if self.env.behaviour_items == 2 && !self.task.starts_with("crafting/") {
+            return bad(
+                "env.behaviour_items",
+                "is 2, but two-item behaviours are scripted only for the crafting tasks",
+            );
+        }
         if !self.env.python.is_empty() && !Path::new(&self.env.python).exists() {
             return bad(
                 "env.python",
@@ -465,6 +477,11 @@ mod tests {
             ("seeds=[1, 1]", "`seeds`"),
             ("model.max_steps=10", "`model.max_steps`"),
             ("env.step_timeout_s=0", "`env.step_timeout_s`"),
+            ("env.behaviour_items=3", "`env.behaviour_items`"),
+            (
+                "env.behaviour_items=2",
+                "scripted only for the crafting tasks",
+            ),
             ("env.python=\"/no/such/python\"", "`env.python`"),
         ];
         for (set, key) in cases {

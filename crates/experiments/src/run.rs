@@ -96,8 +96,9 @@ pub fn run_seed(
     let k = config.agent.k;
     let built = |e: mead_envs::RegistryError| ExperimentError::Agent(e.to_string());
     if spec.crafting_task().is_some() {
-        let explore = spec.make_crafting_abmdp(s1, k).map_err(built)?;
-        let eval = spec.make_crafting_abmdp(s2, k).map_err(built)?;
+        let items = config.env.behaviour_items;
+        let explore = spec.make_crafting_abmdp(s1, k, items).map_err(built)?;
+        let eval = spec.make_crafting_abmdp(s2, k, items).map_err(built)?;
         return run_agent(config, seed, opts, explore, eval, &spec.goal);
     }
     let bridge = config.env.bridge();

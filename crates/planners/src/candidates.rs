@@ -1,6 +1,6 @@
 //! Candidate behaviours: which behaviours a planner may try from a state.
 
-use mead_abstraction::{AbstractState, Behaviour, single_item_behaviours};
+use mead_abstraction::{AbstractState, Behaviour, single_item_behaviours, two_item_behaviours};
 
 /// The behaviours a planner may try from an abstract state: the agent's behaviour set π_b, seen
 /// abstractly.
@@ -32,6 +32,21 @@ pub struct SingleItemBehaviours {
 impl Candidates for SingleItemBehaviours {
     fn candidates(&self, state: &AbstractState) -> Vec<Behaviour> {
         single_item_behaviours(state, self.num_attributes)
+    }
+}
+
+/// Every two-item behaviour of a state, (N choose 2) × m² − (N choose 2) of them (paper App.
+/// "Multi-Item Behaviours", I = 2), in the canonical order of [`two_item_behaviours`]. Each
+/// single-item change appears as a change of one item that keeps another.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TwoItemBehaviours {
+    /// m: the size of the attribute vocabulary.
+    pub num_attributes: usize,
+}
+
+impl Candidates for TwoItemBehaviours {
+    fn candidates(&self, state: &AbstractState) -> Vec<Behaviour> {
+        two_item_behaviours(state, self.num_attributes)
     }
 }
 

@@ -45,13 +45,12 @@ impl WorldGraph {
             writeln!(out, "  n{i} [label=\"{label}\"{start}];").expect("writing to a String");
         }
         for edge in &self.edges {
-            let b = &edge.behaviour;
-            let label = format!(
-                "{} → {} ({:.2})",
-                describe(b.item.identity),
-                attribute(b.to),
-                edge.prob
-            );
+            let changes: Vec<String> = edge
+                .behaviour
+                .changes()
+                .map(|c| format!("{} → {}", describe(c.item.identity), attribute(c.to)))
+                .collect();
+            let label = format!("{} ({:.2})", changes.join(" & "), edge.prob);
             writeln!(
                 out,
                 "  n{} -> n{} [label=\"{}\"];",

@@ -76,7 +76,7 @@ mod reward;
 #[cfg(test)]
 mod toy;
 
-pub use candidates::{Candidates, SingleItemBehaviours};
+pub use candidates::{Candidates, SingleItemBehaviours, TwoItemBehaviours};
 pub use config::ConfigError;
 pub use dijkstra::{DijkstraConfig, Plan, plan_to_goal};
 pub use graph::{Edge, WorldGraph, extract_world_graph};

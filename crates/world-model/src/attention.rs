@@ -171,6 +171,8 @@ impl AttentionModel {
         let n = pairs.iter().map(|(x, _)| x.len()).max().unwrap_or(0).max(1);
         let mut items = vec![0.0; b * n * d_in];
         let mut behaviour = Vec::with_capacity(b * d_in);
+        let mut second = Vec::new();
+        let mut second_weight = Vec::with_capacity(b);
         let mut pad = vec![true; b * n];
         for (i, (state, beh)) in pairs.iter().enumerate() {
             for (slot, &item) in state.items().iter().enumerate() {
@@ -179,6 +181,11 @@ impl AttentionModel {
                 pad[i * n + slot] = false;
             }
             behaviour.extend(self.features(beh.target(), describe, inference));
+            match beh.second_target() {
+                Some(t) => second.extend(self.features(t, describe, inference)),
+                None => second.resize(second.len() + d_in, 0.0),
+            }
+            second_weight.push(if beh.is_two_item() { 1.0f32 } else { 0.0 });
         }
         let keep: Vec<f32> = pad.iter().map(|&p| if p { 0.0 } else { 1.0 }).collect();
         let device = Device::flex();
@@ -187,6 +194,12 @@ impl AttentionModel {
             behaviour: Tensor::from_data(TensorData::new(behaviour, [b, d_in]), &device),
             pad: Tensor::from_data(TensorData::new(pad, [b, 1, n]), &device),
             keep: Tensor::from_data(TensorData::new(keep, [b, 1, n]), &device),
+            second: second_weight.contains(&1.0).then(|| {
+                (
+                    Tensor::from_data(TensorData::new(second, [b, d_in]), &device),
+                    Tensor::from_data(TensorData::new(second_weight, [b, 1]), &device),
+                )
+            }),
         };
         to_vec(inference.net.direct_logits(&batch))
     }
@@ -330,7 +343,9 @@ mod fit;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testing::{NUM_ATTRIBUTES, describe, random_pairs, small_config, stats_of};
+    use crate::testing::{
+        NUM_ATTRIBUTES, describe, random_pairs, small_config, stats_of, with_second_changes,
+    };
     use mead_abstraction::{HashedTextEmbedder, TransitionStats};
 
     fn model(config: AttentionConfig) -> AttentionModel {
@@ -361,7 +376,8 @@ mod tests {
                 ..AttentionConfig::default()
             };
             let mut m = model(config);
-            let pairs = random_pairs(1, 200, &[1, 2, 3, 4, 5, 6, 7], 12);
+            let ids = [1, 2, 3, 4, 5, 6, 7];
+            let pairs = with_second_changes(2, random_pairs(1, 200, &ids, 12), &ids);
             m.train_steps(&stats_of(&pairs), &describe, 0, 0).unwrap();
             m.reset(99);
             let direct = m.logits(&refs(&pairs), &describe);

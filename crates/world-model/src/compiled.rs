@@ -29,7 +29,9 @@ const TINY: f32 = 1e-30;
 /// `vs[j] = out(v_j)`. Then
 /// `logit(X, b) = Σ_j softmax_j(S[b, item_j]) · vs[item_j] + bias` over the items of X
 /// (duplicates count), and the softmax is read from a precomputed E = exp(S − row max), so a
-/// call is lookups and multiply-adds. The raw weights are kept too: [`extend`](Self::extend)
+/// call is lookups and multiply-adds. A two-item behaviour b = {c₁, c₂} queries with
+/// q(c₁) + q(c₂) (paper App. "Multi-Item Behaviours"; Q is linear), so its scores are
+/// S[c₁, j] + S[c₂, j], attended with one exact softmax. The raw weights are kept too: [`extend`](Self::extend)
 /// adds the rows and columns of a new identity (all its attributes) by running the MLP and
 /// projections in plain Rust, and an identity that was never added is embedded on the fly
 /// for each call (correct, just slower). Its description comes from the
@@ -183,6 +185,19 @@ impl CompiledModel {
                 emit(self.out_bias);
                 continue;
             }
+            if let Some(second) = behaviour.second_target() {
+                // A two-item query q(c₁) + q(c₂) scores S[c₁, j] + S[c₂, j].
+                let Some(c) = self.row(second) else {
+                    self.slow_logits(state, std::slice::from_ref(behaviour), &mut emit);
+                    continue;
+                };
+                let (first, second) = (&self.scores[b * v..], &self.scores[c * v..]);
+                let pairs = item_rows
+                    .iter()
+                    .map(|&j| (first[j] + second[j], self.values[j]));
+                emit(attend(pairs) + self.out_bias);
+                continue;
+            }
             let exps = &self.exp_scores[b * v..(b + 1) * v];
             let (mut num, mut den) = (0.0f32, 0.0f32);
             for &j in &item_rows {
@@ -297,13 +312,19 @@ impl CompiledModel {
         let mut fresh = FreshRows::default();
         let items: Vec<RowRef> = state.items().iter().map(|&x| fresh.find(self, x)).collect();
         for behaviour in behaviours {
-            let query = fresh.find(self, behaviour.target());
-            let query = &fresh.tables(self, query).query;
+            let queries: Vec<RowRef> = behaviour
+                .changes()
+                .map(|c| fresh.find(self, c.target()))
+                .collect();
             let pairs: Vec<(f32, f32)> = items
                 .iter()
                 .map(|&item| {
                     let (tables, value) = (fresh.tables(self, item), fresh.value(self, item));
-                    (dot(query, &tables.key), value)
+                    let score = queries
+                        .iter()
+                        .map(|&q| dot(&fresh.tables(self, q).query, &tables.key))
+                        .sum();
+                    (score, value)
                 })
                 .collect();
             emit(attend(pairs.iter().copied()) + self.out_bias);
@@ -447,7 +468,7 @@ impl Hasher for IdentityHasher {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testing::{NUM_ATTRIBUTES, describe, random_pairs, stats_of};
+    use crate::testing::{NUM_ATTRIBUTES, describe, random_pairs, stats_of, with_second_changes};
     use crate::{AttentionConfig, AttentionModel};
     use mead_abstraction::{Attribute, HashedTextEmbedder};
 
@@ -495,6 +516,23 @@ mod tests {
             let pairs = random_pairs(2, 300, &ids, 14);
             let diff = max_diff(&m, &c, &pairs);
             assert!(diff < 1e-5, "{kind:?}: max |Δlogit| = {diff}");
+        }
+    }
+
+    #[test]
+    fn two_item_behaviours_agree_with_the_burn_forward() {
+        for kind in KINDS {
+            let ids = [1, 2, 3, 4, 5, 6];
+            let m = model(kind, &ids);
+            let c = m.compile().with_describer(Arc::new(describe));
+            let pairs = with_second_changes(5, random_pairs(4, 300, &ids, 14), &ids);
+            assert!(pairs.iter().any(|(_, b)| b.is_two_item()));
+            let diff = max_diff(&m, &c, &pairs);
+            assert!(diff < 1e-5, "{kind:?}: max |Δlogit| = {diff}");
+            // Identities outside the tables take the slow path, with the same answer.
+            let fresh = with_second_changes(6, random_pairs(7, 100, &[1, 2, 50], 6), &[3, 60]);
+            let diff = max_diff(&m, &c, &fresh);
+            assert!(diff < 1e-5, "{kind:?} unknown: max |Δlogit| = {diff}");
         }
     }
 

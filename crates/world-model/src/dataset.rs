@@ -6,7 +6,7 @@ use mead_abstraction::rng::{ComponentRng, below};
 use mead_abstraction::{AbstractState, Behaviour, TransitionStats};
 
 use crate::Vocabulary;
-use crate::net::PairBatch;
+use crate::net::{PairBatch, SecondQuery};
 
 /// The unique (X, b) pairs as vocabulary rows, padded to the longest state.
 #[derive(Clone, Debug)]
@@ -19,6 +19,8 @@ pub(crate) struct TrainingSet {
     pub pad: Vec<bool>,
     /// `[pairs]` behaviour rows.
     pub behaviour_rows: Vec<u32>,
+    /// `[pairs]` the second change's row of a two-item behaviour.
+    pub second_rows: Vec<Option<u32>>,
     /// `[pairs]` targets ρ(X, b).
     pub rho: Vec<f32>,
 }
@@ -54,6 +56,7 @@ impl TrainingSet {
             item_rows: Vec::new(),
             pad: Vec::new(),
             behaviour_rows: Vec::new(),
+            second_rows: Vec::new(),
             rho: Vec::new(),
         };
         let row = |item| {
@@ -75,6 +78,7 @@ impl TrainingSet {
                 }
             }
             set.behaviour_rows.push(row(behaviour.target()));
+            set.second_rows.push(behaviour.second_target().map(row));
             set.rho.push(rho);
         }
         set
@@ -105,6 +109,7 @@ impl TrainingSet {
             rho.push(self.rho[i]);
         }
         let keep: Vec<f32> = pad.iter().map(|&p| if p { 0.0 } else { 1.0 }).collect();
+        let second = self.second_query(indices, rows, device);
         let batch = PairBatch {
             size,
             slots,
@@ -112,8 +117,35 @@ impl TrainingSet {
             item_index: Tensor::from_data(TensorData::new(item_index, [size * slots]), device),
             pad: Tensor::from_data(TensorData::new(pad, [size, slots]), device),
             keep: Tensor::from_data(TensorData::new(keep, [size, slots]), device),
+            second,
         };
         (batch, rho)
+    }
+
+    /// The second changes' score indices of the pairs `indices`, when any is two-item.
+    fn second_query(&self, indices: &[u32], rows: usize, device: &Device) -> Option<SecondQuery> {
+        if indices
+            .iter()
+            .all(|&i| self.second_rows[i as usize].is_none())
+        {
+            return None;
+        }
+        let (size, slots) = (indices.len(), self.slots);
+        let mut pair_index = Vec::with_capacity(size * slots);
+        let mut weight = Vec::with_capacity(size);
+        for &i in indices {
+            let i = i as usize;
+            let second = self.second_rows[i];
+            let behaviour = i64::from(second.unwrap_or(0));
+            for slot in i * slots..(i + 1) * slots {
+                pair_index.push(behaviour * rows as i64 + i64::from(self.item_rows[slot]));
+            }
+            weight.push(if second.is_some() { 1.0f32 } else { 0.0 });
+        }
+        Some(SecondQuery {
+            pair_index: Tensor::from_data(TensorData::new(pair_index, [size * slots]), device),
+            weight: Tensor::from_data(TensorData::new(weight, [size, 1]), device),
+        })
     }
 }
 

@@ -61,6 +61,19 @@ pub(crate) struct PairBatch {
     pub pad: Tensor<2, Bool>,
     /// `[size, slots]`: 1 on real items, 0 on padding.
     pub keep: Tensor<2>,
+    /// The second changes of two-item behaviours, when the batch has any.
+    pub second: Option<SecondQuery>,
+}
+
+/// The second change of two-item behaviours (paper App. "Multi-Item Behaviours"). The query
+/// of b = {c₁, c₂} is q(c₁) + q(c₂): Q is linear, so its scores are S[c₁, j] + S[c₂, j], and
+/// the pair tables serve two-item behaviours unchanged.
+#[derive(Clone, Debug)]
+pub(crate) struct SecondQuery {
+    /// `[size·slots]`: second change's row × V + item row (row 0 for single-item pairs).
+    pub pair_index: Tensor<1, Int>,
+    /// `[size, 1]`: 1 for two-item pairs, 0 for single-item ones.
+    pub weight: Tensor<2>,
 }
 
 /// One batch in direct form: item and behaviour input vectors.
@@ -74,6 +87,9 @@ pub(crate) struct DirectBatch {
     pub pad: Tensor<3, Bool>,
     /// `[B, 1, N]`: 1 on real items.
     pub keep: Tensor<3>,
+    /// The second changes' input vectors `[B, d_in]` and weights `[B, 1]` (1 for two-item
+    /// behaviours), when the batch has any.
+    pub second: Option<(Tensor<2>, Tensor<2>)>,
 }
 
 fn linear(dense: &Dense, device: &Device) -> Linear {
@@ -215,10 +231,12 @@ impl AttentionNet {
     /// after the MLP is bilinear in (Q, K) and linear in V.
     pub fn pair_logits(&self, s: Tensor<1>, vs: Tensor<1>, batch: &PairBatch) -> Tensor<1> {
         let shape = [batch.size, batch.slots];
-        let scores = s
-            .select(0, batch.pair_index.clone())
-            .reshape(shape)
-            .mask_fill(batch.pad.clone(), PAD_SCORE);
+        let mut scores = s.clone().select(0, batch.pair_index.clone()).reshape(shape);
+        if let Some(second) = &batch.second {
+            let more = s.select(0, second.pair_index.clone()).reshape(shape);
+            scores = scores + more * second.weight.clone();
+        }
+        let scores = scores.mask_fill(batch.pad.clone(), PAD_SCORE);
         let attention = softmax(scores, 1) * batch.keep.clone();
         let values = vs.select(0, batch.item_index.clone()).reshape(shape);
         let bias = self
@@ -238,10 +256,11 @@ impl AttentionNet {
         let h = self.encode(batch.items.clone().reshape([b * n, d_in]));
         let k = self.key.forward(h.clone()).reshape([b, n, d_k]);
         let v = self.value.forward(h).reshape([b, n, d_k]);
-        let q = self
-            .query
-            .forward(self.encode(batch.behaviour.clone()))
-            .reshape([b, 1, d_k]);
+        let mut q = self.query.forward(self.encode(batch.behaviour.clone()));
+        if let Some((second, weight)) = &batch.second {
+            q = q + self.query.forward(self.encode(second.clone())) * weight.clone();
+        }
+        let q = q.reshape([b, 1, d_k]);
         let scores = q
             .matmul(k.swap_dims(1, 2))
             .div_scalar((d_k as f64).sqrt())

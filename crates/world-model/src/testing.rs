@@ -2,7 +2,8 @@
 
 use mead_abstraction::rng::{below, component_rng};
 use mead_abstraction::{
-    AbstractState, Attribute, Behaviour, Identity, Item, TransitionStats, single_item_behaviours,
+    AbstractState, Attribute, Behaviour, Change, Identity, Item, TransitionStats,
+    single_item_behaviours,
 };
 
 use crate::AttentionConfig;
@@ -108,6 +109,32 @@ pub fn random_pairs(
             let item = pick(&mut rng);
             let to = Attribute(below(&mut rng, attrs) as u8);
             (AbstractState::new(items), Behaviour::new(item, to))
+        })
+        .collect()
+}
+
+/// `pairs` with every other behaviour made two-item: a second change of a random item.
+pub fn with_second_changes(
+    seed: u64,
+    pairs: Vec<(AbstractState, Behaviour)>,
+    ids: &[u32],
+) -> Vec<(AbstractState, Behaviour)> {
+    let mut rng = component_rng(seed, "test-second-changes");
+    let n = ids.len() as u32;
+    let attrs = NUM_ATTRIBUTES as u32;
+    pairs
+        .into_iter()
+        .enumerate()
+        .map(|(i, (x, b))| {
+            if i % 2 == 0 {
+                return (x, b);
+            }
+            let item = Item::new(
+                Identity(ids[below(&mut rng, n) as usize]),
+                Attribute(below(&mut rng, attrs) as u8),
+            );
+            let to = Attribute(below(&mut rng, attrs) as u8);
+            (x, Behaviour::pair(b.first(), Change::new(item, to)))
         })
         .collect()
 }

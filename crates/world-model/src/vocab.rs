@@ -15,7 +15,8 @@ use crate::{IdentityEmbeddingKind, WorldModelError};
 /// behaviour's target attribute always has a row, even if no item ever had it. A row's input
 /// vector is the identity embedding followed by the attribute one-hot repeated to the same
 /// width ([`item_features`]; the paper's 600-d item vector at width 300). A behaviour
-/// b = (α, ξ′) is embedded as the pair (b.item.identity, b.to) ([`behaviour_row`](Self::behaviour_row)).
+/// b = (α, ξ′) is embedded as the pair (b.item.identity, b.to) ([`behaviour_row`](Self::behaviour_row));
+/// a two-item behaviour's query adds its second change's row.
 ///
 /// With [`IdentityEmbeddingKind::FrozenText`] the vocabulary stores each identity's text
 /// embedding, computed once from its description. With
@@ -83,8 +84,11 @@ impl Vocabulary {
     ) -> Result<usize, WorldModelError> {
         for entry in stats.entries() {
             let attributes = entry.state.items().iter().map(|x| x.attribute);
-            for attribute in attributes.chain([entry.behaviour.item.attribute, entry.behaviour.to])
-            {
+            let changes = entry
+                .behaviour
+                .changes()
+                .flat_map(|c| [c.item.attribute, c.to]);
+            for attribute in attributes.chain(changes) {
                 self.check_attribute(attribute)?;
             }
         }
@@ -93,7 +97,9 @@ impl Vocabulary {
             for item in entry.state.items() {
                 self.insert(item.identity, describe, embedder);
             }
-            self.insert(entry.behaviour.item.identity, describe, embedder);
+            for change in entry.behaviour.changes() {
+                self.insert(change.item.identity, describe, embedder);
+            }
         }
         Ok(self.identities.len() - before)
     }
@@ -125,7 +131,8 @@ impl Vocabulary {
             .map(|at| at * self.num_attributes + attribute)
     }
 
-    /// The row that embeds behaviour b = (α, ξ′): the pair (b.item.identity, b.to).
+    /// The row that embeds behaviour b = (α, ξ′): the pair (b.item.identity, b.to) (for a
+    /// two-item behaviour, its first change's).
     pub fn behaviour_row(&self, behaviour: &Behaviour) -> Option<usize> {
         self.row(behaviour.target())
     }

@@ -12,6 +12,12 @@
 //! | (F → absent), F a depleting font (only with `deplete_fonts`) | NAV(F) → use it |
 //! | anything else (no drop action; stations, fonts and tools are never removed) | uniformly random primitive actions from a seeded stream until the option ends (decision D6) |
 //!
+//! With count attributes ([`AttributeKind::Count`]) a change is ±1: +1 obtains one more of
+//! the item (as "→ in_inventory" above, also when some are held), −1 uses one up (as "→
+//! absent"). A two-item behaviour (paper App. "Multi-Item Behaviours") runs the policy of
+//! its first change that is not a keep, in the order gains before losses; the success test,
+//! not the policy, tells whether the other item did what the behaviour says.
+//!
 //! NAV is a BFS over the 4-connected map, neighbours in the fixed order up, down, right, left
 //! (ties go to the first target found); Blocks and the closed Door block it. When no target
 //! is reachable, the closed door is in the way and NAV opens it first: in switch mode walk to
@@ -21,11 +27,14 @@
 use std::sync::Arc;
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
-use mead_abstraction::{AbstractState, Behaviour, Behaviours, single_item_behaviours};
+use mead_abstraction::{
+    AbstractState, Attribute, Behaviour, Behaviours, Change, Item, single_item_behaviours,
+    single_item_behaviours_with, two_item_behaviours, two_item_behaviours_with,
+};
 
 use super::env::NUM_ACTIONS;
 use super::game::{Action, CELLS, CraftingObs, Gate, ObjectKind, Pos};
-use super::map::{attr, name_of};
+use super::map::{AbstractionConfig, AttributeKind, attr, name_of};
 use super::recipes::{NameId, NameKind, Rule};
 use super::world::World;
 
@@ -103,13 +112,22 @@ impl Paths {
 #[derive(Clone, Debug)]
 pub struct CraftingBehaviours {
     world: Arc<World>,
+    kind: AttributeKind,
+    two_item: bool,
     consumers: Vec<Vec<u16>>,
     rng: ComponentRng,
 }
 
 impl CraftingBehaviours {
-    /// The behaviours of `world`; `seed` seeds the random fallback.
+    /// The single-item behaviours of `world` over presence attributes; `seed` seeds the
+    /// random fallback.
     pub fn new(world: Arc<World>, seed: u64) -> Self {
+        Self::with_abstraction(world, &AbstractionConfig::default(), seed)
+    }
+
+    /// The behaviours of `world` for `abstraction`'s attributes and items per behaviour
+    /// (2 gives two-item behaviours, anything else single-item ones).
+    pub fn with_abstraction(world: Arc<World>, abstraction: &AbstractionConfig, seed: u64) -> Self {
         let mut consumers = vec![Vec::new(); world.num_names()];
         for (r, rule) in world.book().rules().iter().enumerate() {
             for &(n, _) in &rule.consumes {
@@ -118,6 +136,8 @@ impl CraftingBehaviours {
         }
         Self {
             world,
+            kind: abstraction.attributes,
+            two_item: abstraction.behaviour_items == 2,
             consumers,
             rng: component_rng(seed, STREAM),
         }
@@ -131,12 +151,23 @@ impl CraftingBehaviours {
     /// The scripted action of `behaviour` in `obs`, or `None` when the change is impossible
     /// from here (then [`Behaviours::act`] acts at random).
     pub fn script(&self, behaviour: &Behaviour, obs: &CraftingObs) -> Option<Action> {
-        let name =
-            name_of(behaviour.item.identity).filter(|n| n.index() < self.world.num_names())?;
-        match behaviour.to {
-            attr::IN_INVENTORY => self.obtain(name, obs),
-            attr::ABSENT => self.remove(name, obs),
-            _ => None,
+        let gains = |c: &Change| match self.kind {
+            AttributeKind::Presence => c.to == attr::IN_INVENTORY,
+            AttributeKind::Count => c.to > c.item.attribute,
+        };
+        let driver = behaviour
+            .changes()
+            .find(gains)
+            .or_else(|| behaviour.changes().find(|c| !c.is_keep()))?;
+        let name = name_of(driver.item.identity).filter(|n| n.index() < self.world.num_names())?;
+        match self.kind {
+            AttributeKind::Presence => match driver.to {
+                attr::IN_INVENTORY => self.obtain(name, obs, false),
+                attr::ABSENT => self.remove(name, obs),
+                _ => None,
+            },
+            AttributeKind::Count if gains(&driver) => self.obtain(name, obs, true),
+            AttributeKind::Count => self.remove(name, obs),
         }
     }
 
@@ -170,8 +201,9 @@ impl CraftingBehaviours {
         )
     }
 
-    fn obtain(&self, name: NameId, obs: &CraftingObs) -> Option<Action> {
-        if obs.count(name) > 0 || self.world.kind(name) != NameKind::Item {
+    /// The next action towards one more `name`; `more`: also when some are held.
+    fn obtain(&self, name: NameId, obs: &CraftingObs, more: bool) -> Option<Action> {
+        if (obs.count(name) > 0 && !more) || self.world.kind(name) != NameKind::Item {
             return None;
         }
         let ground = |p: Pos| {
@@ -266,9 +298,27 @@ fn open_door(obs: &CraftingObs, paths: &Paths) -> Option<Action> {
     }
 }
 
+/// The count changes a behaviour may ask for: one more or one fewer.
+fn plus_minus_one(item: Item) -> Vec<Attribute> {
+    let a = item.attribute.0;
+    let mut out = Vec::with_capacity(2);
+    if a > 0 {
+        out.push(Attribute(a - 1));
+    }
+    if a < attr::MAX_COUNT {
+        out.push(Attribute(a + 1));
+    }
+    out
+}
+
 impl Behaviours<CraftingObs> for CraftingBehaviours {
     fn candidates(&self, state: &AbstractState) -> Vec<Behaviour> {
-        single_item_behaviours(state, attr::NAMES.len())
+        match (self.kind, self.two_item) {
+            (AttributeKind::Presence, false) => single_item_behaviours(state, attr::NAMES.len()),
+            (AttributeKind::Presence, true) => two_item_behaviours(state, attr::NAMES.len()),
+            (AttributeKind::Count, false) => single_item_behaviours_with(state, plus_minus_one),
+            (AttributeKind::Count, true) => two_item_behaviours_with(state, plus_minus_one),
+        }
     }
 
     fn act(&mut self, behaviour: &Behaviour, _state: &AbstractState, obs: &CraftingObs) -> usize {

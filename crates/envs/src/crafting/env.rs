@@ -32,6 +32,10 @@ pub struct CraftingConfig {
     pub success_reward: f64,
     /// Fonts hold one use and vanish when emptied (decision D1; default `false`: infinite).
     pub deplete_fonts: bool,
+    /// Every font vanishes at the episode's first successful craft, so no more resources
+    /// can be mined once crafting has started (paper App. "Analysis of Assumptions", the
+    /// adversarial stairs-and-door task; default `false`).
+    pub close_fonts_on_craft: bool,
 }
 
 impl Default for CraftingConfig {
@@ -40,6 +44,7 @@ impl Default for CraftingConfig {
             max_steps: MAX_STEPS,
             success_reward: SUCCESS_REWARD,
             deplete_fonts: false,
+            close_fonts_on_craft: false,
         }
     }
 }
@@ -82,9 +87,11 @@ pub struct CraftingEnv {
 impl CraftingEnv {
     /// The game of `world` with `config`; call [`Env::reset`] before stepping.
     pub fn new(world: Arc<World>, config: CraftingConfig) -> Self {
+        let mut obs = CraftingObs::blank(world);
+        obs.set_close_fonts_on_craft(config.close_fonts_on_craft);
         Self {
             config,
-            obs: CraftingObs::blank(world),
+            obs,
             rng: component_rng(0, STREAM),
             status: Status::Fresh,
             episode_return: 0.0,

@@ -303,6 +303,7 @@ pub struct CraftingObs {
     spawn: usize,
     steps: u32,
     finished: bool,
+    close_fonts_on_craft: bool,
 }
 
 impl CraftingObs {
@@ -327,7 +328,14 @@ impl CraftingObs {
             spawn: 0,
             steps: 0,
             finished: false,
+            close_fonts_on_craft: false,
         }
+    }
+
+    /// Makes every font vanish at the first successful craft of an episode (see
+    /// [`CraftingConfig::close_fonts_on_craft`](super::CraftingConfig::close_fonts_on_craft)).
+    pub(crate) fn set_close_fonts_on_craft(&mut self, close: bool) {
+        self.close_fonts_on_craft = close;
     }
 
     /// Clears the map and draws the wall and the closed door (spec §3 steps 2–3).
@@ -585,14 +593,21 @@ impl CraftingObs {
                     name,
                 }) = self.cells[self.agent.index()].object
                     && self.total() != u64::from(TOTAL_GUARD)
+                    && self.fire(name, Verb::Craft)
+                    && self.close_fonts_on_craft
                 {
-                    self.fire(name, Verb::Craft);
+                    for c in &mut self.cells {
+                        if c.object.is_some_and(|o| o.kind == ObjectKind::Font) {
+                            c.object = None;
+                            c.uses_left = u32::MAX;
+                        }
+                    }
                 }
             }
         }
         self.hook();
         let spawn = self.world.spawn(self.spawn);
-        self.finished = self.entry(spawn.goal) == Some(spawn.goal_count);
+        self.finished = spawn.goals().all(|(g, n)| self.entry(g) == Some(n));
     }
 
     /// A font use: the inventory guard, then the first satisfied rule, then depletion.

@@ -22,6 +22,51 @@ pub mod attr {
     pub const ABSENT: Attribute = Attribute(2);
     /// Their names, indexed by the attribute number.
     pub const NAMES: [&str; 3] = ["in_world", "in_inventory", "absent"];
+
+    /// The largest count attribute ([`AttributeKind::Count`](super::AttributeKind::Count)):
+    /// the game's creation cap; larger counts read as this one.
+    pub const MAX_COUNT: u8 = 5;
+    /// The count attributes' names, indexed by the count.
+    pub const COUNT_NAMES: [&str; MAX_COUNT as usize + 1] = [
+        "count_0", "count_1", "count_2", "count_3", "count_4", "count_5",
+    ];
+
+    /// The attribute "the inventory holds `count` of the item" (capped at [`MAX_COUNT`]).
+    pub fn count(count: u32) -> Attribute {
+        Attribute(count.min(u32::from(MAX_COUNT)) as u8)
+    }
+}
+
+/// What an item's attribute says (spec §10.2, or the paper's adversarial task).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AttributeKind {
+    /// MEAD's three attributes: in the world, in the inventory, absent.
+    #[default]
+    Presence,
+    /// The inventory count, 0 to [`attr::MAX_COUNT`] (paper App. "Analysis of Assumptions":
+    /// "the attribute here is the quantity of the item in the inventory"). Only the
+    /// inventory items (tools and products) are items; fonts and stations, which never
+    /// enter the inventory, are not.
+    Count,
+}
+
+impl AttributeKind {
+    /// The attribute names, indexed by the attribute number.
+    pub fn names(self) -> &'static [&'static str] {
+        match self {
+            AttributeKind::Presence => &attr::NAMES,
+            AttributeKind::Count => &attr::COUNT_NAMES,
+        }
+    }
+
+    /// The attribute "held in the inventory `count` times" of a goal item.
+    pub fn held(self, count: u32) -> Attribute {
+        match self {
+            AttributeKind::Presence => attr::IN_INVENTORY,
+            AttributeKind::Count => attr::count(count),
+        }
+    }
 }
 
 /// Which names make up the item set (decision D5).
@@ -37,13 +82,29 @@ pub enum ItemSetKind {
 }
 
 /// Settings of the abstraction.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AbstractionConfig {
     /// Which names are items.
     pub item_set: ItemSetKind,
     /// Append the door key to the item set (decision D4; default `false`).
     pub include_key_item: bool,
+    /// What the attributes say (default: presence).
+    pub attributes: AttributeKind,
+    /// Items one behaviour changes: 1 (the paper's default) or 2 (paper App. "Multi-Item
+    /// Behaviours"). With count attributes a change is ±1.
+    pub behaviour_items: u8,
+}
+
+impl Default for AbstractionConfig {
+    fn default() -> Self {
+        Self {
+            item_set: ItemSetKind::Closure,
+            include_key_item: false,
+            attributes: AttributeKind::Presence,
+            behaviour_items: 1,
+        }
+    }
 }
 
 /// The ordered item set of `world`.
@@ -126,6 +187,9 @@ pub fn item_set(world: &World, config: &AbstractionConfig) -> Vec<NameId> {
         }
     }
     out.retain(|&n| n != world.key());
+    if config.attributes == AttributeKind::Count {
+        out.retain(|&n| world.kind(n) == NameKind::Item);
+    }
     if config.include_key_item {
         out.push(world.key());
     }
@@ -155,15 +219,30 @@ pub fn attribute_of(obs: &CraftingObs, name: NameId) -> Attribute {
     }
 }
 
-/// The goal of an episode: its goal item in the inventory.
+/// The goal of an episode: its goal items in the inventory (presence attributes).
 pub fn episode_goal(obs: &CraftingObs) -> Goal {
-    Goal::item(Item::new(identity(obs.goal()), attr::IN_INVENTORY))
+    spawn_goal(obs.spawn(), AttributeKind::Presence)
+}
+
+/// The goal of a spawn over abstract states with `kind` attributes: every goal item held
+/// with its count.
+pub fn spawn_goal(spawn: &super::Spawn, kind: AttributeKind) -> Goal {
+    let mut goals: Vec<Goal> = spawn
+        .goals()
+        .map(|(g, n)| Goal::item(Item::new(identity(g), kind.held(n))))
+        .collect();
+    if goals.len() == 1 {
+        goals.remove(0)
+    } else {
+        Goal::All(goals)
+    }
 }
 
 /// The crafting object map M; see the [module docs](self).
 #[derive(Clone, Debug)]
 pub struct CraftingMap {
     world: Arc<World>,
+    kind: AttributeKind,
     items: Vec<NameId>,
     attrs: Vec<Attribute>,
     present: Vec<bool>,
@@ -180,6 +259,7 @@ impl CraftingMap {
             present: vec![false; n],
             items,
             world,
+            kind: config.attributes,
             state: AbstractState::default(),
         }
     }
@@ -204,7 +284,9 @@ impl CraftingMap {
         }
         let mut changed = force;
         for (a, &n) in self.attrs.iter_mut().zip(&self.items) {
-            let new = if obs.count(n) > 0 {
+            let new = if self.kind == AttributeKind::Count {
+                attr::count(obs.count(n))
+            } else if obs.count(n) > 0 {
                 attr::IN_INVENTORY
             } else if self.present[n.index()] {
                 attr::IN_WORLD
@@ -227,7 +309,7 @@ impl CraftingMap {
 
 impl ObjectMap<CraftingObs> for CraftingMap {
     fn attributes(&self) -> &[&'static str] {
-        &attr::NAMES
+        self.kind.names()
     }
 
     fn describe(&self, identity: Identity) -> String {

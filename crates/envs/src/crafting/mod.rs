@@ -88,6 +88,22 @@
 //!   spec's (α, current ξ) is a no-op). Among several usable stations the nearest in BFS
 //!   order wins (the spec's item-set tie-break matters only with two usable stations, which
 //!   no MEAD task has).
+//!
+//! # Stairs-and-door (paper App. "Analysis of Assumptions")
+//!
+//! [`CraftingTask::StairsAndDoor`] (`crafting/stairs-and-door`) is the paper's adversarial
+//! task, which it describes but does not publish, built here from its description: the goal
+//! is Wood stairs *and* a Wooden Door at once (a spawn goal text may list several goals,
+//! `"(Wood stairs=1, Wooden Door=1)"`, all needed: [`Spawn::also`]); each takes one Wood
+//! Plank, made from one Wood; "once we start crafting, we can no longer collect additional"
+//! wood ([`CraftingConfig::close_fonts_on_craft`]: the Tree vanishes at the first craft); and
+//! "the attribute here is the quantity of the item in the inventory"
+//! ([`AttributeKind::Count`]: `count_0` … `count_5`, items = the inventory items Axe, Wood,
+//! Wood Plank, Wood stairs, Wooden Door). Behaviours ask for ±1 of an item; with
+//! [`AbstractionConfig::behaviour_items`] = 2 each is a pair of such changes or of one change
+//! and a keep (paper App. "Multi-Item Behaviours"). Every transition of this task changes at
+//! most two items, so two-item Δ(X, b) is exact; single-item Δ keeps the ingredient a craft
+//! used up, and a planner that trusts it mines one wood only.
 
 pub mod behaviours;
 mod env;
@@ -105,7 +121,7 @@ pub use env::{
     CraftingConfig, CraftingEnv, CraftingInfo, MAX_STEPS, NUM_ACTIONS, STREAM, SUCCESS_REWARD,
 };
 pub use game::{Action, Cell, CraftingObs, Gate, Object, ObjectKind, Pos, Wall};
-pub use map::{AbstractionConfig, CraftingMap, ItemSetKind, attr, item_set};
+pub use map::{AbstractionConfig, AttributeKind, CraftingMap, ItemSetKind, attr, item_set};
 pub use obs::{HashedWords, ObsEncoder, SymbolicEncoder, WordEmbedding};
 pub use recipes::{NameId, NameKind, RecipeBook, RecipeError, Rule, Verb};
 pub use spawn::{Scenario, ScenarioError};

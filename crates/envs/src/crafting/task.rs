@@ -2,12 +2,12 @@
 
 use std::sync::{Arc, OnceLock};
 
-use mead_abstraction::{AbMdp, AbMdpError, Goal, Item};
+use mead_abstraction::{AbMdp, AbMdpError, Goal};
 use serde::{Deserialize, Serialize};
 
 use super::behaviours::CraftingBehaviours;
 use super::env::{CraftingConfig, CraftingEnv};
-use super::map::{AbstractionConfig, CraftingMap, attr, identity};
+use super::map::{AbstractionConfig, AttributeKind, CraftingMap, spawn_goal};
 use super::recipes::RecipeBook;
 use super::world::World;
 
@@ -24,14 +24,26 @@ pub enum CraftingTask {
     /// "4 Steps": grab the Axe, mine Wood, craft a Wood Plank, craft Wood stairs or a Wooden
     /// Door (one goal per episode, 50/50; decision D2).
     FourSteps,
+    /// The adversarial task of MEAD's App. "Analysis of Assumptions": hold Wood stairs and a
+    /// Wooden Door at once, with no more wood once crafting starts; attributes are inventory
+    /// counts. Single-item behaviours mislead the planner here, two-item ones do not.
+    StairsAndDoor,
 }
 
 impl CraftingTask {
-    /// The three tasks.
+    /// MEAD's three evaluation tasks ("2/3/4 Steps").
     pub const ALL: [CraftingTask; 3] = [
         CraftingTask::TwoSteps,
         CraftingTask::ThreeSteps,
         CraftingTask::FourSteps,
+    ];
+
+    /// Every registered task: the three of [`ALL`](Self::ALL) and stairs-and-door.
+    pub const REGISTERED: [CraftingTask; 4] = [
+        CraftingTask::TwoSteps,
+        CraftingTask::ThreeSteps,
+        CraftingTask::FourSteps,
+        CraftingTask::StairsAndDoor,
     ];
 
     /// The slug used in task ids (`crafting/<slug>`).
@@ -40,12 +52,15 @@ impl CraftingTask {
             CraftingTask::TwoSteps => "2-steps",
             CraftingTask::ThreeSteps => "3-steps",
             CraftingTask::FourSteps => "4-steps",
+            CraftingTask::StairsAndDoor => "stairs-and-door",
         }
     }
 
     /// The task with this slug.
     pub fn from_name(name: &str) -> Option<CraftingTask> {
-        CraftingTask::ALL.into_iter().find(|t| t.slug() == name)
+        CraftingTask::REGISTERED
+            .into_iter()
+            .find(|t| t.slug() == name)
     }
 
     /// The behaviours of an optimal abstract plan (MEAD's "N Steps").
@@ -54,6 +69,7 @@ impl CraftingTask {
             CraftingTask::TwoSteps => 2,
             CraftingTask::ThreeSteps => 3,
             CraftingTask::FourSteps => 4,
+            CraftingTask::StairsAndDoor => 7,
         }
     }
 
@@ -63,13 +79,42 @@ impl CraftingTask {
             CraftingTask::TwoSteps => include_str!("../../data/crafting/2-steps.toml"),
             CraftingTask::ThreeSteps => include_str!("../../data/crafting/3-steps.toml"),
             CraftingTask::FourSteps => include_str!("../../data/crafting/4-steps.toml"),
+            CraftingTask::StairsAndDoor => {
+                include_str!("../../data/crafting/stairs-and-door.toml")
+            }
+        }
+    }
+
+    /// The task's game settings: the defaults, with fonts that close at the first craft
+    /// for stairs-and-door.
+    pub fn config(self) -> CraftingConfig {
+        CraftingConfig {
+            close_fonts_on_craft: self == CraftingTask::StairsAndDoor,
+            ..CraftingConfig::default()
+        }
+    }
+
+    /// The task's abstraction with `behaviour_items` items per behaviour (1 or 2): presence
+    /// attributes, or inventory counts for stairs-and-door.
+    pub fn abstraction(self, behaviour_items: u8) -> AbstractionConfig {
+        AbstractionConfig {
+            attributes: match self {
+                CraftingTask::StairsAndDoor => AttributeKind::Count,
+                _ => AttributeKind::Presence,
+            },
+            behaviour_items,
+            ..AbstractionConfig::default()
         }
     }
 
     /// The task's world: the canonical recipe book and the task's spawns (built once).
     pub fn world(self) -> Arc<World> {
-        static WORLDS: [OnceLock<Arc<World>>; 3] =
-            [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+        static WORLDS: [OnceLock<Arc<World>>; 4] = [
+            OnceLock::new(),
+            OnceLock::new(),
+            OnceLock::new(),
+            OnceLock::new(),
+        ];
         let cell = &WORLDS[self as usize];
         Arc::clone(cell.get_or_init(|| {
             let world = World::with_spawns_toml(RecipeBook::canonical(), self.spawn_file())
@@ -79,17 +124,19 @@ impl CraftingTask {
     }
 
     /// The task's goal over abstract states: its goal item in the inventory (for 4 Steps,
-    /// either product; only the sampled goal's station exists, so only that one is reachable).
+    /// either product; only the sampled goal's station exists, so only that one is reachable;
+    /// for stairs-and-door, one of each).
     pub fn goal(self) -> Goal {
-        world_goal(&self.world())
+        world_goal(&self.world(), self.abstraction(1).attributes)
     }
 }
 
-/// The goal of a world over abstract states: some spawn's goal item in the inventory.
-pub fn world_goal(world: &World) -> Goal {
+/// The goal of a world over abstract states with `kind` attributes: some spawn's goal items
+/// in the inventory.
+pub fn world_goal(world: &World, kind: AttributeKind) -> Goal {
     let mut goals: Vec<Goal> = Vec::new();
     for s in world.spawns() {
-        let g = Goal::item(Item::new(identity(s.goal), attr::IN_INVENTORY));
+        let g = spawn_goal(s, kind);
         if !goals.contains(&g) {
             goals.push(g);
         }
@@ -101,9 +148,9 @@ pub fn world_goal(world: &World) -> Goal {
     }
 }
 
-/// The Ab-MDP of `task` with the default settings (spec §10): the closure item set, scripted
-/// behaviours whose random fallback is seeded by `behaviour_seed`, and the unchanged-steps
-/// limit `k` (MEAD uses 8; `k = 0` is an error).
+/// The Ab-MDP of `task` with the default settings (spec §10): the closure item set,
+/// single-item scripted behaviours whose random fallback is seeded by `behaviour_seed`, and
+/// the unchanged-steps limit `k` (MEAD uses 8; `k = 0` is an error).
 pub fn make_abmdp(
     task: CraftingTask,
     behaviour_seed: u64,
@@ -111,8 +158,8 @@ pub fn make_abmdp(
 ) -> Result<CraftingAbMdp, AbMdpError> {
     make_world_abmdp(
         task.world(),
-        CraftingConfig::default(),
-        &AbstractionConfig::default(),
+        task.config(),
+        &task.abstraction(1),
         behaviour_seed,
         k,
     )
@@ -128,7 +175,7 @@ pub fn make_world_abmdp(
 ) -> Result<CraftingAbMdp, AbMdpError> {
     let env = CraftingEnv::new(Arc::clone(&world), config);
     let map = CraftingMap::new(Arc::clone(&world), abstraction);
-    let behaviours = CraftingBehaviours::new(world, behaviour_seed);
+    let behaviours = CraftingBehaviours::with_abstraction(world, abstraction, behaviour_seed);
     AbMdp::new(env, map, behaviours, k)
 }
 
@@ -138,7 +185,7 @@ mod tests {
 
     #[test]
     fn the_embedded_task_worlds_load() {
-        for task in CraftingTask::ALL {
+        for task in CraftingTask::REGISTERED {
             let world = task.world();
             assert!(!world.spawns().is_empty(), "{task:?}");
             assert_eq!(CraftingTask::from_name(task.slug()), Some(task));

@@ -33,11 +33,22 @@ pub struct Spawn {
     pub goal: NameId,
     /// The goal count: the episode succeeds when the inventory holds exactly this many.
     pub goal_count: u32,
+    /// Further goal items with their counts, all needed at once: a goal text may list
+    /// several, `"Make A and B (A=1, B=1)"` (this port's extension, for
+    /// `crafting/stairs-and-door`; AYH's goals name one item).
+    pub also: Vec<(NameId, u32)>,
     /// The task depth (AYH `count`).
     pub count: u32,
     /// The objects to place, in placement order: stations, then fonts, then ground items
     /// (each group in the order written, spec §3 step 8).
     pub objects: Vec<NameId>,
+}
+
+impl Spawn {
+    /// Every goal item with its count: the first, then [`also`](Self::also).
+    pub fn goals(&self) -> impl Iterator<Item = (NameId, u32)> + '_ {
+        std::iter::once((self.goal, self.goal_count)).chain(self.also.iter().copied())
+    }
 }
 
 /// A recipe book with its spawns: everything a [`CraftingEnv`](super::CraftingEnv) needs.
@@ -81,7 +92,14 @@ impl Context for SpawnCtx<'_> {
 
 /// Reads the goal of a goal text as the game does (spec §6): the text between the first `(`
 /// and the first `)`, split at `=` into an item name and a count. The name is trimmed.
+/// For a text listing several goals ([`parse_goals`]) this is the first.
 pub fn parse_goal(text: &str) -> Result<(String, u32), String> {
+    parse_goals(text).map(|mut goals| goals.swap_remove(0))
+}
+
+/// Every goal of a goal text: the text between the first `(` and the first `)`, split at
+/// `,` into `<Item>=<n>` goals (one for every AYH goal), each read as [`parse_goal`] does.
+pub fn parse_goals(text: &str) -> Result<Vec<(String, u32)>, String> {
     let shape = "expected \"Make <Item> (<Item>=<n>)\"";
     let open = text
         .find('(')
@@ -92,17 +110,21 @@ pub fn parse_goal(text: &str) -> Result<(String, u32), String> {
     if close < open {
         return Err(format!("\")\" comes before \"(\"; {shape}"));
     }
-    let inner = &text[open + 1..close];
-    let (item, value) = inner
-        .split_once('=')
-        .ok_or_else(|| format!("no \"=\" between the parentheses; {shape}"))?;
-    let item = item.trim();
-    check_name(item)?;
-    let value = value
-        .trim()
-        .parse::<u32>()
-        .map_err(|_| format!("the goal count {:?} is not a whole number", value.trim()))?;
-    Ok((item.to_owned(), value))
+    text[open + 1..close]
+        .split(',')
+        .map(|inner| {
+            let (item, value) = inner
+                .split_once('=')
+                .ok_or_else(|| format!("no \"=\" between the parentheses; {shape}"))?;
+            let item = item.trim();
+            check_name(item)?;
+            let value = value
+                .trim()
+                .parse::<u32>()
+                .map_err(|_| format!("the goal count {:?} is not a whole number", value.trim()))?;
+            Ok((item.to_owned(), value))
+        })
+        .collect()
 }
 
 fn parse_spawn(number: usize, table: &toml::Table) -> Result<SpawnSpec, RecipeError> {
@@ -182,8 +204,7 @@ impl World {
                 number: i + 1,
                 goal: &spec.goal,
             };
-            let (goal_name, goal_count) =
-                parse_goal(&spec.goal).map_err(|p| ctx.error("goal", p))?;
+            let goals = parse_goals(&spec.goal).map_err(|p| ctx.error("goal", p))?;
             if spec.objects.len() > MAX_SPAWN_OBJECTS {
                 return Err(ctx.error(
                     "objects",
@@ -219,29 +240,40 @@ impl World {
             let mut ordered = by_kind(NameKind::Station, &book);
             ordered.extend(by_kind(NameKind::Font, &book));
             ordered.extend(by_kind(NameKind::Item, &book));
-            let goal = match book.lookup(&goal_name) {
-                Some(g) if book.kind(g) != NameKind::Item => {
-                    return Err(ctx.error(
-                        "goal",
-                        format!(
-                            "the goal {goal_name:?} is a font or station, which never enters the inventory"
-                        ),
-                    ));
+            let mut resolved = Vec::with_capacity(goals.len());
+            for (goal_name, goal_count) in goals {
+                let goal = match book.lookup(&goal_name) {
+                    Some(g) if book.kind(g) != NameKind::Item => {
+                        return Err(ctx.error(
+                            "goal",
+                            format!(
+                                "the goal {goal_name:?} is a font or station, which never enters the inventory"
+                            ),
+                        ));
+                    }
+                    Some(g) if !book.producers(g).is_empty() || objects.contains(&g) => g,
+                    _ => {
+                        return Err(ctx.error(
+                            "goal",
+                            format!(
+                                "the goal item {goal_name:?} is neither created by any rule nor placed by this spawn"
+                            ),
+                        ));
+                    }
+                };
+                if resolved.iter().any(|&(g, _)| g == goal) {
+                    return Err(
+                        ctx.error("goal", format!("the goal {goal_name:?} is listed twice"))
+                    );
                 }
-                Some(g) if !book.producers(g).is_empty() || objects.contains(&g) => g,
-                _ => {
-                    return Err(ctx.error(
-                        "goal",
-                        format!(
-                            "the goal item {goal_name:?} is neither created by any rule nor placed by this spawn"
-                        ),
-                    ));
-                }
-            };
+                resolved.push((goal, goal_count));
+            }
+            let (goal, goal_count) = resolved.remove(0);
             out.push(Spawn {
                 goal_text: spec.goal.clone(),
                 goal,
                 goal_count,
+                also: resolved,
                 count: spec.count,
                 objects: ordered,
             });
