@@ -12,7 +12,8 @@ pub const DEFAULT_K: u32 = 8;
 pub struct AbstractStep {
     /// The abstract state X′ the transition ended in.
     pub next: AbstractState,
-    /// Whether X′ holds the behaviour's target item (see [`Behaviour::succeeded`]).
+    /// Whether the behaviour succeeded ([`Behaviours::succeeded`]: by default, X′ holds the
+    /// behaviour's target item).
     pub success: bool,
     /// Primitive steps (frames) the transition used; every primitive step counts.
     pub frames: u32,
@@ -155,7 +156,7 @@ where
                 }
                 let next = self.map.state().clone();
                 return Ok(AbstractStep {
-                    success: behaviour.succeeded(&before, &next),
+                    success: self.behaviours.succeeded(behaviour, &before, &next),
                     next,
                     frames,
                     reward,

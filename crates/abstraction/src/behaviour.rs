@@ -133,6 +133,19 @@ impl Behaviour {
     }
 }
 
+impl Behaviour {
+    /// The exact success test: X′ = Δ(X, b), i.e. the items the behaviour names took their
+    /// new attributes *and no other item changed*.
+    ///
+    /// With this test Δ(X, b) is a full prediction of a successful transition, which is what
+    /// lets multi-item behaviours plan through transitions that change several items
+    /// (crafting uses its ingredient up): under [`succeeded`](Self::succeeded), a behaviour
+    /// that names the product alone also succeeds, and its Δ keeps the ingredient.
+    pub fn happened_exactly(&self, before: &AbstractState, after: &AbstractState) -> bool {
+        before.apply(self).as_ref() == Some(after)
+    }
+}
+
 impl fmt::Display for Behaviour {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{} -> {}", self.item, self.to)?;
@@ -296,6 +309,25 @@ mod tests {
         assert!(keep.succeeded(&x, &kept));
         assert!(!craft.succeeded(&x, &kept));
         assert!(!craft.succeeded(&x, &x));
+    }
+
+    #[test]
+    fn the_exact_test_asks_that_nothing_else_changed() {
+        let (wood, plank) = (item(1, 1), item(2, 0));
+        let x = AbstractState::new([wood, plank]);
+        let crafted = AbstractState::new([item(1, 0), item(2, 1)]);
+        let plank_alone = Behaviour::new(plank, Attribute(1));
+        assert!(plank_alone.succeeded(&x, &crafted));
+        assert!(
+            !plank_alone.happened_exactly(&x, &crafted),
+            "the wood changed too"
+        );
+        let both = Behaviour::pair(
+            Change::new(plank, Attribute(1)),
+            Change::new(wood, Attribute(0)),
+        );
+        assert!(both.happened_exactly(&x, &crafted));
+        assert!(!both.happened_exactly(&x, &x));
     }
 
     #[test]

@@ -37,4 +37,16 @@ pub trait Behaviours<O> {
     /// π_b(s): the next primitive action while executing `behaviour`. `state` is the abstract
     /// state the behaviour started from (it has not changed yet, or the transition would be over).
     fn act(&mut self, behaviour: &Behaviour, state: &AbstractState, obs: &O) -> usize;
+
+    /// The success test of a transition (X, b, X′) under this behaviour set: by default the
+    /// paper's ([`Behaviour::succeeded`]); a set of multi-item behaviours may ask for
+    /// [`Behaviour::happened_exactly`] instead.
+    fn succeeded(
+        &self,
+        behaviour: &Behaviour,
+        before: &AbstractState,
+        after: &AbstractState,
+    ) -> bool {
+        behaviour.succeeded(before, after)
+    }
 }

@@ -32,7 +32,7 @@ fn count(state: &AbstractState, name: &str) -> u8 {
 }
 
 /// The optimal plan as (gain, loss) pairs: the loss is the ingredient a craft uses up; the
-/// two pure gains (the axe, the wood) pair with a keep of the Axe or the Wood Plank.
+/// pure gains (the axe, the wood) are single changes.
 const PLAN: [(&str, Option<&str>); 7] = [
     ("Axe", None),
     ("Wood", None),
@@ -46,9 +46,10 @@ const PLAN: [(&str, Option<&str>); 7] = [
 /// Runs `behaviour` until it succeeds or the episode ends (options time out after k
 /// unchanged steps and resume when re-selected); returns the last step.
 fn run(abmdp: &mut CraftingAbMdp, behaviour: &Behaviour) -> mead_abstraction::AbstractStep {
+    let before = abmdp.state().clone();
     loop {
         let step = abmdp.step(behaviour).unwrap();
-        if step.success || step.done() || step.next != *abmdp.state() {
+        if step.success || step.done() || step.next != before {
             return step;
         }
     }
@@ -83,13 +84,14 @@ fn items_are_the_inventory_items_with_their_counts_and_the_goal_needs_both() {
     };
     assert!(goal.is_reached(&with(1, 1)));
     assert!(!goal.is_reached(&with(1, 0)) && !goal.is_reached(&with(0, 1)));
-    // Single-item candidates are ±1 changes; two-item ones pair each with a keep or a ±1
-    // change of another item: from X₀ every item can only gain, so 10 pairs × 3 choices.
+    // Single-item candidates are ±1 changes; the two-item set adds every pair of ±1 changes
+    // of two items: from X₀ every item can only gain, so 5 singles and 10 pairs.
     assert_eq!(a.behaviours().candidates(&x0).len(), 5);
     let two = abmdp(2, 0);
-    let pairs = two.behaviours().candidates(&x0);
-    assert_eq!(pairs.len(), 30);
-    assert!(pairs.iter().all(|b| b.is_two_item() && b.applies_to(&x0)));
+    let all = two.behaviours().candidates(&x0);
+    assert_eq!(all.len(), 15);
+    assert_eq!(all.iter().filter(|b| b.is_two_item()).count(), 10);
+    assert!(all.iter().all(|b| b.applies_to(&x0)));
 }
 
 #[test]
@@ -103,8 +105,9 @@ fn two_item_behaviours_predict_every_transition_of_the_optimal_plan() {
             let x = a.state().clone();
             let b = match loss {
                 Some(loss) => Behaviour::pair(change(&x, gain, 1), change(&x, loss, -1)),
-                None => Behaviour::pair(change(&x, gain, 1), change(&x, "Wooden Door", 0)),
+                None => Behaviour::new(change(&x, gain, 1).item, change(&x, gain, 1).to),
             };
+            assert!(a.behaviours().candidates(&x).contains(&b), "{b} is offered");
             let step = run(&mut a, &b);
             reward += step.reward;
             assert!(
@@ -122,6 +125,24 @@ fn two_item_behaviours_predict_every_transition_of_the_optimal_plan() {
         solved += 1;
     }
     assert_eq!(solved, 200);
+}
+
+#[test]
+fn with_two_item_behaviours_a_craft_that_names_only_its_product_fails() {
+    let mut a = abmdp(2, 4);
+    a.reset(4).unwrap();
+    for name in ["Axe", "Wood"] {
+        let c = change(a.state(), name, 1);
+        assert!(run(&mut a, &Behaviour::new(c.item, c.to)).success, "{name}");
+    }
+    let x = a.state().clone();
+    let c = change(&x, "Wood Plank", 1);
+    let step = run(&mut a, &Behaviour::new(c.item, c.to));
+    assert_eq!(count(&step.next, "Wood Plank"), 1, "the plank was crafted");
+    assert!(
+        !step.success,
+        "but the wood changed too, which the behaviour did not name"
+    );
 }
 
 #[test]

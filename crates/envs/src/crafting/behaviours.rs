@@ -14,9 +14,23 @@
 //!
 //! With count attributes ([`AttributeKind::Count`]) a change is ±1: +1 obtains one more of
 //! the item (as "→ in_inventory" above, also when some are held), −1 uses one up (as "→
-//! absent"). A two-item behaviour (paper App. "Multi-Item Behaviours") runs the policy of
-//! its first change that is not a keep, in the order gains before losses; the success test,
-//! not the policy, tells whether the other item did what the behaviour says.
+//! absent").
+//!
+//! With two-item behaviours ([`AbstractionConfig::behaviour_items`] = 2, paper App.
+//! "Multi-Item Behaviours") the candidates are every single change and every pair of changes
+//! of two items, and a behaviour succeeds only when X′ = Δ(X, b)
+//! ([`Behaviour::happened_exactly`]): the items it names change as it says and no other item
+//! changes. A pair runs the policy of its gain (of its first change when both are losses, or
+//! both gains, which no single action makes); the success test, not the policy, tells
+//! whether the other item did what the behaviour says.
+//!
+//! Why the exact test: under the paper's test (the named items take their attributes), the
+//! paper's I = 2 set of (N choose 2) × m² behaviours holds "plank + 1, keep the door", which
+//! succeeds whenever a plank is crafted, while its Δ keeps the wood the craft used up: the
+//! single-item error again. We measured it: on stairs-and-door that set planned through
+//! such pairs and ended at 0.00 success (seed 0, 50k frames; commit e847a65). The exact
+//! test makes the keeps redundant (a change with a keep is the single change), so they are
+//! not offered.
 //!
 //! NAV is a BFS over the 4-connected map, neighbours in the fixed order up, down, right, left
 //! (ties go to the first target found); Blocks and the closed Door block it. When no target
@@ -28,8 +42,8 @@ use std::sync::Arc;
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
 use mead_abstraction::{
-    AbstractState, Attribute, Behaviour, Behaviours, Change, Item, single_item_behaviours,
-    single_item_behaviours_with, two_item_behaviours, two_item_behaviours_with,
+    AbstractState, Attribute, Behaviour, Behaviours, Change, Item, single_item_behaviours_with,
+    two_item_behaviours_with,
 };
 
 use super::env::NUM_ACTIONS;
@@ -298,6 +312,14 @@ fn open_door(obs: &CraftingObs, paths: &Paths) -> Option<Action> {
     }
 }
 
+/// The presence changes a behaviour may ask for: any other attribute.
+fn other_presence(item: Item) -> Vec<Attribute> {
+    (0..attr::NAMES.len() as u8)
+        .map(Attribute)
+        .filter(|&a| a != item.attribute)
+        .collect()
+}
+
 /// The count changes a behaviour may ask for: one more or one fewer.
 fn plus_minus_one(item: Item) -> Vec<Attribute> {
     let a = item.attribute.0;
@@ -313,11 +335,32 @@ fn plus_minus_one(item: Item) -> Vec<Attribute> {
 
 impl Behaviours<CraftingObs> for CraftingBehaviours {
     fn candidates(&self, state: &AbstractState) -> Vec<Behaviour> {
-        match (self.kind, self.two_item) {
-            (AttributeKind::Presence, false) => single_item_behaviours(state, attr::NAMES.len()),
-            (AttributeKind::Presence, true) => two_item_behaviours(state, attr::NAMES.len()),
-            (AttributeKind::Count, false) => single_item_behaviours_with(state, plus_minus_one),
-            (AttributeKind::Count, true) => two_item_behaviours_with(state, plus_minus_one),
+        let moves = |item: Item| match self.kind {
+            AttributeKind::Presence => other_presence(item),
+            AttributeKind::Count => plus_minus_one(item),
+        };
+        let mut out = single_item_behaviours_with(state, moves);
+        if self.two_item {
+            let pairs = two_item_behaviours_with(state, moves);
+            out.extend(
+                pairs
+                    .into_iter()
+                    .filter(|b| b.changes().all(|c| !c.is_keep())),
+            );
+        }
+        out
+    }
+
+    fn succeeded(
+        &self,
+        behaviour: &Behaviour,
+        before: &AbstractState,
+        after: &AbstractState,
+    ) -> bool {
+        if self.two_item {
+            behaviour.happened_exactly(before, after)
+        } else {
+            behaviour.succeeded(before, after)
         }
     }
 

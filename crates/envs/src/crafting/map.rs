@@ -92,7 +92,8 @@ pub struct AbstractionConfig {
     /// What the attributes say (default: presence).
     pub attributes: AttributeKind,
     /// Items one behaviour changes: 1 (the paper's default) or 2 (paper App. "Multi-Item
-    /// Behaviours"). With count attributes a change is ±1.
+    /// Behaviours": single changes and pairs of changes, which succeed only when X′ = Δ(X, b);
+    /// see [`behaviours`](super::behaviours)). With count attributes a change is ±1.
     pub behaviour_items: u8,
 }
 

@@ -100,10 +100,11 @@
 //! "the attribute here is the quantity of the item in the inventory"
 //! ([`AttributeKind::Count`]: `count_0` … `count_5`, items = the inventory items Axe, Wood,
 //! Wood Plank, Wood stairs, Wooden Door). Behaviours ask for ±1 of an item; with
-//! [`AbstractionConfig::behaviour_items`] = 2 each is a pair of such changes or of one change
-//! and a keep (paper App. "Multi-Item Behaviours"). Every transition of this task changes at
-//! most two items, so two-item Δ(X, b) is exact; single-item Δ keeps the ingredient a craft
-//! used up, and a planner that trusts it mines one wood only.
+//! [`AbstractionConfig::behaviour_items`] = 2 they are also pairs of such changes (paper App.
+//! "Multi-Item Behaviours"), and succeed only when X′ = Δ(X, b) (see [`behaviours`]). Every
+//! transition of this task changes at most two items, so the two-item set holds an exact
+//! prediction of each; single-item Δ keeps the ingredient a craft used up, and a planner
+//! that trusts it mines one wood only.
 
 pub mod behaviours;
 mod env;
