@@ -15,6 +15,113 @@ pub enum Activation {
     Relu,
 }
 
+/// The actor-critic network.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Network {
+    /// Two MLPs over the flat observation, of widths [`PpoConfig::hidden_sizes`] with
+    /// [`PpoConfig::activation`] (the default).
+    #[default]
+    Mlp,
+    /// A masked self-attention encoder over the observation read as a padded set of items
+    /// (see [`SetAttentionConfig`]).
+    SetAttention(SetAttentionConfig),
+}
+
+/// The set-attention actor-critic: the observation is `slots` item vectors of equal width
+/// `obs_dim / slots`, each ending in a presence flag (1 for an item, 0 for a padding slot),
+/// and the actions are the `(slot, choice)` pairs, action `slot × (num_actions / slots) +
+/// choice`.
+///
+/// Each item vector goes through a linear embedding plus a learned slot (positional)
+/// embedding, then `layers` pre-norm transformer encoder layers (multi-head self-attention
+/// in which padding slots are masked out as keys, and a ReLU feed-forward block, each with a
+/// residual connection), then a final layer norm. The actor gives each slot's
+/// `num_actions / slots` logits from its encoding with one shared linear layer; the critic
+/// reads the mean of the encodings of the present items through a ReLU MLP of width
+/// `d_model`. [`PpoConfig::hidden_sizes`] and [`PpoConfig::activation`] do not apply.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SetAttentionConfig {
+    /// The number of item slots N (default 16).
+    pub slots: usize,
+    /// The width of the item encodings (default 64).
+    pub d_model: usize,
+    /// Attention heads; must divide `d_model` (default 4).
+    pub heads: usize,
+    /// Encoder layers (default 2).
+    pub layers: usize,
+    /// The hidden width of each layer's feed-forward block (default 128).
+    pub ff_dim: usize,
+}
+
+impl Default for SetAttentionConfig {
+    fn default() -> Self {
+        Self {
+            slots: 16,
+            d_model: 64,
+            heads: 4,
+            layers: 2,
+            ff_dim: 128,
+        }
+    }
+}
+
+impl Network {
+    /// Checks the network's own fields.
+    fn validate(&self) -> Result<(), PpoError> {
+        let Network::SetAttention(set) = self else {
+            return Ok(());
+        };
+        for (field, value) in [
+            ("network.slots", set.slots),
+            ("network.d_model", set.d_model),
+            ("network.heads", set.heads),
+            ("network.layers", set.layers),
+            ("network.ff_dim", set.ff_dim),
+        ] {
+            if value == 0 {
+                return Err(bad(field, "must be positive"));
+            }
+        }
+        if !set.d_model.is_multiple_of(set.heads) {
+            return Err(bad(
+                "network.heads",
+                format!("({}) must divide d_model ({})", set.heads, set.d_model),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks that observations of `obs_dim` floats and `num_actions` actions fit the
+    /// network: for the set encoder, both split evenly over the slots, and each item vector
+    /// has a feature besides its presence flag.
+    pub fn validate_shape(&self, obs_dim: usize, num_actions: usize) -> Result<(), PpoError> {
+        let Network::SetAttention(set) = self else {
+            return Ok(());
+        };
+        if !obs_dim.is_multiple_of(set.slots) || obs_dim / set.slots < 2 {
+            return Err(bad(
+                "network.slots",
+                format!(
+                    "({}) must divide obs_dim ({obs_dim}) into item vectors of at least 2 values",
+                    set.slots
+                ),
+            ));
+        }
+        if !num_actions.is_multiple_of(set.slots) {
+            return Err(bad(
+                "network.slots",
+                format!(
+                    "({}) must divide num_actions ({num_actions}) into per-slot choices",
+                    set.slots
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Hyper-parameters of PPO (Schulman et al., 2017) for discrete, masked actions.
 ///
 /// `Default` gives CleanRL's `ppo.py` values (Huang et al., "The 37 implementation details of
@@ -60,8 +167,10 @@ pub struct PpoConfig {
     pub target_kl: Option<f64>,
     /// Widths of the hidden layers of both the actor and the critic MLP (default [64, 64]).
     pub hidden_sizes: Vec<usize>,
-    /// The hidden nonlinearity (default tanh).
+    /// The hidden nonlinearity of the MLP (default tanh).
     pub activation: Activation,
+    /// The network (default [`Network::Mlp`]).
+    pub network: Network,
 }
 
 impl Default for PpoConfig {
@@ -84,6 +193,7 @@ impl Default for PpoConfig {
             target_kl: None,
             hidden_sizes: vec![64, 64],
             activation: Activation::Tanh,
+            network: Network::Mlp,
         }
     }
 }
@@ -145,6 +255,7 @@ impl PpoConfig {
         if let Some(kl) = self.target_kl {
             positive_number("target_kl", kl)?;
         }
+        self.network.validate()?;
         if self.hidden_sizes.contains(&0) {
             return Err(bad(
                 "hidden_sizes",
@@ -263,6 +374,32 @@ mod tests {
         for (config, field) in cases {
             assert_eq!(field_of(&config), field);
         }
+        let set = |s: SetAttentionConfig| PpoConfig {
+            network: Network::SetAttention(s),
+            ..d()
+        };
+        let s = SetAttentionConfig::default;
+        for (config, field) in [
+            (set(SetAttentionConfig { slots: 0, ..s() }), "network.slots"),
+            (set(SetAttentionConfig { heads: 3, ..s() }), "network.heads"),
+            (
+                set(SetAttentionConfig { layers: 0, ..s() }),
+                "network.layers",
+            ),
+        ] {
+            assert_eq!(field_of(&config), field);
+        }
+        let net = Network::SetAttention(SetAttentionConfig { slots: 4, ..s() });
+        assert!(net.validate_shape(4 * 5, 4 * 3).is_ok());
+        for (obs_dim, num_actions) in [(4 * 5 + 1, 12), (4, 12), (20, 13)] {
+            assert!(matches!(
+                net.validate_shape(obs_dim, num_actions),
+                Err(PpoError::InvalidConfig {
+                    field: "network.slots",
+                    ..
+                })
+            ));
+        }
     }
 
     #[test]
@@ -273,5 +410,14 @@ mod tests {
             serde_json::from_str(r#"{"gamma": 0.9, "activation": "relu"}"#).unwrap();
         assert_eq!((ok.gamma, ok.activation), (0.9, Activation::Relu));
         assert_eq!(ok.n_steps, PpoConfig::default().n_steps);
+        let set: PpoConfig =
+            serde_json::from_str(r#"{"network": {"set_attention": {"slots": 8}}}"#).unwrap();
+        assert_eq!(
+            set.network,
+            Network::SetAttention(SetAttentionConfig {
+                slots: 8,
+                ..SetAttentionConfig::default()
+            })
+        );
     }
 }

@@ -1,7 +1,8 @@
 //! Low-level learning for MEAD (GX-Chen, Marino and Fergus, ICLR 2025): proximal policy
 //! optimisation over primitive actions, with per-state action masks.
 //!
-//! [`Ppo`] is the learner: an actor-critic MLP in burn (Flex CPU backend) with a categorical
+//! [`Ppo`] is the learner: an actor-critic network in burn (Flex CPU backend; an MLP, or a
+//! masked set-attention encoder for observations that are padded sets, see [`Network`]) with a categorical
 //! policy over the legal actions, trained by clipped-surrogate PPO with GAE(γ, λ), per-minibatch
 //! advantage normalisation, an entropy bonus, global gradient-norm clipping and Adam.
 //! [`PpoConfig`] holds the hyper-parameters (CleanRL's defaults) and refuses out-of-range
@@ -45,16 +46,17 @@ mod policy;
 mod ppo;
 pub mod probes;
 mod rollout;
+mod set_attention;
 mod stats;
 mod sync_vec_env;
 mod update;
 mod vec_env;
 
 pub use checkpoint::{PPO_FILE, PPO_WEIGHTS_FILE};
-pub use config::{Activation, PpoConfig};
+pub use config::{Activation, Network, PpoConfig, SetAttentionConfig};
 pub use error::PpoError;
 pub use policy::PolicyOutput;
-pub use ppo::Ppo;
+pub use ppo::{Ppo, TrainingSession};
 pub use stats::UpdateStats;
 pub use sync_vec_env::SyncVecEnv;
 pub use vec_env::{LearningEnv, Outcome, VecEnv, VecStep};

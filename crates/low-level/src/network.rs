@@ -1,10 +1,11 @@
-//! The actor-critic network: two MLPs over the observation, one giving the policy's logits and
-//! one the state value.
+//! The actor-critic networks: [`ActorCritic`] is either the MLP pair ([`MlpActorCritic`], the
+//! default) or the set-attention encoder ([`SetActorCritic`](crate::set_attention::SetActorCritic))
+//! chosen by [`Network`](crate::Network).
 //!
-//! Actor and critic share no layers (CleanRL's default), so the value loss cannot disturb the
-//! policy's features. Weights start orthogonal with gain √2 in hidden layers, 0.01 in the
-//! policy's output layer (an almost uniform first policy) and 1 in the value's; biases start
-//! at 0 ("the 37 implementation details of PPO", detail 2).
+//! In the MLP pair, actor and critic share no layers (CleanRL's default), so the value loss
+//! cannot disturb the policy's features. Weights start orthogonal with gain √2 in hidden
+//! layers, 0.01 in the policy's output layer (an almost uniform first policy) and 1 in the
+//! value's; biases start at 0 ("the 37 implementation details of PPO", detail 2).
 
 use burn::module::{Module, Param};
 use burn::nn::Linear;
@@ -12,16 +13,77 @@ use burn::tensor::activation::{log_softmax, relu, tanh};
 use burn::tensor::{Bool, Device, Tensor, TensorData};
 use mead_abstraction::rng::ComponentRng;
 
-use crate::Activation;
 use crate::init::orthogonal;
+use crate::set_attention::SetActorCritic;
+use crate::{Activation, Network, PpoConfig};
 
 /// The logit given to masked actions: their probability is exp(−1e9) = 0, and unlike −∞ it
 /// gives no NaN in the entropy (0 · −1e9 = 0).
 pub(crate) const MASKED_LOGIT: f32 = -1.0e9;
 
+/// The learner's network: the MLP pair or the set-attention encoder.
+// One network per learner: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
+#[derive(Module, Debug)]
+pub(crate) enum ActorCritic {
+    /// Two MLPs over the flat observation.
+    Mlp(MlpActorCritic),
+    /// A masked self-attention encoder over the observation read as a padded set.
+    Set(SetActorCritic),
+}
+
+impl ActorCritic {
+    /// Fresh weights of the network `config` names, drawn from `rng`.
+    pub fn init(
+        config: &PpoConfig,
+        obs_dim: usize,
+        num_actions: usize,
+        rng: &mut ComponentRng,
+        device: &Device,
+    ) -> Self {
+        match &config.network {
+            Network::Mlp => Self::Mlp(MlpActorCritic::init(
+                obs_dim,
+                num_actions,
+                &config.hidden_sizes,
+                config.activation,
+                rng,
+                device,
+            )),
+            Network::SetAttention(set) => {
+                Self::Set(SetActorCritic::init(set, obs_dim, num_actions, rng, device))
+            }
+        }
+    }
+
+    /// log π(a | s) over the masked distribution, `[B, num_actions]`, and V(s), `[B]`, in one
+    /// pass: `illegal` is true where an action is masked out; those entries come out near
+    /// −1e9 (probability 0).
+    pub fn log_probs_and_values(
+        &self,
+        obs: Tensor<2>,
+        illegal: Tensor<2, Bool>,
+    ) -> (Tensor<2>, Tensor<1>) {
+        let (logits, values) = match self {
+            Self::Mlp(net) => (net.logits(obs.clone()), net.values(obs)),
+            Self::Set(net) => net.logits_and_values(obs),
+        };
+        let log_probs = log_softmax(logits.mask_fill(illegal, MASKED_LOGIT), 1);
+        (log_probs, values)
+    }
+
+    /// The state values V(s), `[B]`.
+    pub fn values(&self, obs: Tensor<2>) -> Tensor<1> {
+        match self {
+            Self::Mlp(net) => net.values(obs),
+            Self::Set(net) => net.logits_and_values(obs).1,
+        }
+    }
+}
+
 /// The actor-critic MLPs as a burn module.
 #[derive(Module, Debug)]
-pub(crate) struct ActorCritic {
+pub(crate) struct MlpActorCritic {
     actor: Vec<Linear>,
     critic: Vec<Linear>,
     #[module(skip)]
@@ -29,7 +91,13 @@ pub(crate) struct ActorCritic {
 }
 
 /// One `d_in → d_out` layer with orthogonal weights at `gain` and zero bias.
-fn layer(rng: &mut ComponentRng, d_in: usize, d_out: usize, gain: f64, device: &Device) -> Linear {
+pub(crate) fn layer(
+    rng: &mut ComponentRng,
+    d_in: usize,
+    d_out: usize,
+    gain: f64,
+    device: &Device,
+) -> Linear {
     let weight = orthogonal(rng, d_in, d_out, gain);
     Linear {
         weight: Param::from_tensor(Tensor::from_data(
@@ -71,7 +139,7 @@ fn mlp_layers(
         .collect()
 }
 
-impl ActorCritic {
+impl MlpActorCritic {
     /// Fresh weights drawn from `rng`: the actor first, then the critic.
     pub fn init(
         obs_dim: usize,
@@ -107,12 +175,6 @@ impl ActorCritic {
         self.run(&self.actor, obs)
     }
 
-    /// log π(a | s) over the masked distribution, `[B, num_actions]`: `illegal` is true where
-    /// an action is masked out; those entries come out near −1e9 (probability 0).
-    pub fn log_probs(&self, obs: Tensor<2>, illegal: Tensor<2, Bool>) -> Tensor<2> {
-        log_softmax(self.logits(obs).mask_fill(illegal, MASKED_LOGIT), 1)
-    }
-
     /// The state values V(s), `[B]`.
     pub fn values(&self, obs: Tensor<2>) -> Tensor<1> {
         let b = obs.dims()[0];
@@ -127,7 +189,11 @@ mod tests {
 
     fn net(device: &Device) -> ActorCritic {
         let mut rng = component_rng(0, "t");
-        ActorCritic::init(3, 4, &[8, 8], Activation::Tanh, &mut rng, device)
+        let config = PpoConfig {
+            hidden_sizes: vec![8, 8],
+            ..PpoConfig::default()
+        };
+        ActorCritic::init(&config, 3, 4, &mut rng, device)
     }
 
     fn rows(t: Tensor<2>) -> Vec<f32> {
@@ -151,11 +217,11 @@ mod tests {
             TensorData::new(vec![true, false, true, false], [1, 4]),
             &device,
         );
-        let full: Vec<f64> = rows(n.log_probs(obs.clone(), none))
+        let full: Vec<f64> = rows(n.log_probs_and_values(obs.clone(), none).0)
             .iter()
             .map(|&l| f64::from(l).exp())
             .collect();
-        let masked: Vec<f64> = rows(n.log_probs(obs, some))
+        let masked: Vec<f64> = rows(n.log_probs_and_values(obs, some).0)
             .iter()
             .map(|&l| f64::from(l).exp())
             .collect();

@@ -60,14 +60,8 @@ impl Ppo {
         }
         let device = Device::flex().autodiff();
         let mut init_rng = component_rng(seed, "low-level/ppo/init");
-        let net = ActorCritic::init(
-            obs_dim,
-            num_actions,
-            &config.hidden_sizes,
-            config.activation,
-            &mut init_rng,
-            &device,
-        );
+        config.network.validate_shape(obs_dim, num_actions)?;
+        let net = ActorCritic::init(&config, obs_dim, num_actions, &mut init_rng, &device);
         let optimizer = adam(&config);
         Ok(Self {
             config,
@@ -125,62 +119,108 @@ impl Ppo {
     /// and returns every update's statistics.
     ///
     /// Each call resets `env` first, so episodes in progress when an earlier call returned
-    /// are not continued. Adam's moments and the random streams carry over between calls.
+    /// are not continued (use [`start_training`](Self::start_training) and
+    /// [`update`](Self::update) to continue them). Adam's moments and the random streams
+    /// carry over between calls.
     pub fn train<E: VecEnv + ?Sized>(
         &mut self,
         env: &mut E,
         total_steps: u64,
         mut progress: impl FnMut(&UpdateStats),
     ) -> Result<Vec<UpdateStats>, PpoError> {
-        self.check_env(env)?;
-        let n = env.num_envs();
-        let batch = self.config.batch_size(n) as u64;
+        let mut session = self.start_training(env)?;
+        let batch = self.config.batch_size(env.num_envs()) as u64;
         let num_updates = total_steps.div_ceil(batch);
-        let mut collector = Collector {
-            current: VecStep::for_env(&*env),
-            episodes: EpisodeTracker::new(n),
-            env,
-        };
-        collector.env.reset(&mut collector.current)?;
-        let mut buffer = RolloutBuffer::new(self.config.n_steps, n, self.obs_dim, self.num_actions);
         let mut history = Vec::with_capacity(num_updates as usize);
         for u in 0..num_updates {
-            // 1. Rollout under the current policy.
-            let net = self.inference().clone();
-            collector.collect(&net, &mut buffer, &mut self.action_rng)?;
-            self.env_steps += batch;
-            // 2. Advantages and value targets.
-            buffer.compute_advantages(self.config.gamma, self.config.gae_lambda);
-            // 3. Optimisation.
             let learning_rate = if self.config.anneal_lr {
                 self.config.learning_rate * (1.0 - u as f64 / num_updates as f64)
             } else {
                 self.config.learning_rate
             };
-            let losses = self.optimise(&buffer, learning_rate);
-            self.updates += 1;
-            let episodes = collector.episodes.take();
-            let stats = UpdateStats {
-                update: self.updates,
-                env_steps: self.env_steps,
-                learning_rate,
-                episodes: episodes.len(),
-                mean_episode_return: mean(episodes.iter().map(|e| e.0)),
-                mean_episode_length: mean(episodes.iter().map(|e| e.1 as f64)),
-                policy_loss: losses.policy_loss,
-                value_loss: losses.value_loss,
-                entropy: losses.entropy,
-                approx_kl: losses.approx_kl,
-                clip_fraction: losses.clip_fraction,
-                explained_variance: explained_variance(&buffer.values, &buffer.returns),
-                grad_norm: losses.grad_norm,
-                epochs: losses.epochs,
-            };
-            tracing::debug!(?stats, "PPO update");
+            let stats = self.update_at(env, &mut session, learning_rate)?;
             progress(&stats);
             history.push(stats);
         }
         Ok(history)
+    }
+
+    /// Starts training on `env`: checks its shape against the network and the config, and
+    /// resets every copy. The session keeps the copies' live episodes between
+    /// [`update`](Self::update)s, so training can stop after any update (to evaluate, say)
+    /// and go on where it was.
+    pub fn start_training<E: VecEnv + ?Sized>(
+        &self,
+        env: &mut E,
+    ) -> Result<TrainingSession, PpoError> {
+        self.check_env(env)?;
+        let n = env.num_envs();
+        let mut collector = Collector {
+            current: VecStep::for_env(&*env),
+            episodes: EpisodeTracker::new(n),
+        };
+        env.reset(&mut collector.current)?;
+        Ok(TrainingSession {
+            collector,
+            buffer: RolloutBuffer::new(self.config.n_steps, n, self.obs_dim, self.num_actions),
+        })
+    }
+
+    /// One update at the configured learning rate (never annealed): a rollout of `n_steps`
+    /// steps of every copy of `env`, continuing the session's episodes, then the
+    /// optimisation. `env` must be the environment the session was started on.
+    pub fn update<E: VecEnv + ?Sized>(
+        &mut self,
+        env: &mut E,
+        session: &mut TrainingSession,
+    ) -> Result<UpdateStats, PpoError> {
+        self.check_env(env)?;
+        if session.buffer.num_envs != env.num_envs() {
+            return Err(PpoError::ShapeMismatch {
+                what: "num_envs",
+                expected: session.buffer.num_envs,
+                found: env.num_envs(),
+            });
+        }
+        let learning_rate = self.config.learning_rate;
+        self.update_at(env, session, learning_rate)
+    }
+
+    fn update_at<E: VecEnv + ?Sized>(
+        &mut self,
+        env: &mut E,
+        session: &mut TrainingSession,
+        learning_rate: f64,
+    ) -> Result<UpdateStats, PpoError> {
+        let TrainingSession { collector, buffer } = session;
+        // 1. Rollout under the current policy.
+        let net = self.inference().clone();
+        collector.collect(env, &net, buffer, &mut self.action_rng)?;
+        self.env_steps += buffer.len() as u64;
+        // 2. Advantages and value targets.
+        buffer.compute_advantages(self.config.gamma, self.config.gae_lambda);
+        // 3. Optimisation.
+        let losses = self.optimise(buffer, learning_rate);
+        self.updates += 1;
+        let episodes = collector.episodes.take();
+        let stats = UpdateStats {
+            update: self.updates,
+            env_steps: self.env_steps,
+            learning_rate,
+            episodes: episodes.len(),
+            mean_episode_return: mean(episodes.iter().map(|e| e.0)),
+            mean_episode_length: mean(episodes.iter().map(|e| e.1 as f64)),
+            policy_loss: losses.policy_loss,
+            value_loss: losses.value_loss,
+            entropy: losses.entropy,
+            approx_kl: losses.approx_kl,
+            clip_fraction: losses.clip_fraction,
+            explained_variance: explained_variance(&buffer.values, &buffer.returns),
+            grad_norm: losses.grad_norm,
+            epochs: losses.epochs,
+        };
+        tracing::debug!(?stats, "PPO update");
+        Ok(stats)
     }
 
     fn check_env<E: VecEnv + ?Sized>(&self, env: &E) -> Result<(), PpoError> {
@@ -239,6 +279,14 @@ impl Ppo {
         self.net = net;
         self.inference = OnceLock::new();
     }
+}
+
+/// Training in progress on one [`VecEnv`]: the copies' live episodes and the rollout buffer,
+/// kept between [`Ppo::update`]s (made by [`Ppo::start_training`]).
+#[derive(Clone, Debug)]
+pub struct TrainingSession {
+    collector: Collector,
+    buffer: RolloutBuffer,
 }
 
 impl std::fmt::Debug for Ppo {
@@ -355,5 +403,29 @@ mod tests {
         assert_eq!((ppo.updates(), ppo.env_steps()), (3, 24));
         assert_eq!(stats[2].episodes, 8);
         assert_eq!(stats[2].mean_episode_length, Some(1.0));
+    }
+
+    #[test]
+    fn a_session_continues_its_episodes_across_updates() {
+        use crate::probes::DiscountedReward;
+        // Two-step episodes and one-step rollouts: every episode spans two updates, so a
+        // session that reset between updates would never finish one.
+        let config = PpoConfig {
+            n_steps: 1,
+            n_minibatches: 1,
+            ..small()
+        };
+        let mut ppo = Ppo::new(config, 1, 1, 0).unwrap();
+        let mut env = SyncVecEnv::from_fn(2, 0, |_| DiscountedReward::default());
+        let mut session = ppo.start_training(&mut env).unwrap();
+        let first = ppo.update(&mut env, &mut session).unwrap();
+        let second = ppo.update(&mut env, &mut session).unwrap();
+        assert_eq!((first.episodes, second.episodes), (0, 2));
+        assert_eq!(second.mean_episode_length, Some(2.0));
+        let mut other = SyncVecEnv::from_fn(3, 0, |_| DiscountedReward::default());
+        assert!(matches!(
+            ppo.update(&mut other, &mut session),
+            Err(PpoError::ShapeMismatch { .. }) | Err(PpoError::InvalidConfig { .. })
+        ));
     }
 }

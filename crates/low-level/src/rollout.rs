@@ -149,8 +149,9 @@ pub(crate) fn policy_and_values(
     let device = Device::flex();
     let rows = obs.len() / obs_dim;
     let x = obs_tensor(obs, obs_dim, &device);
-    let log_probs = net.log_probs(x.clone(), illegal_tensor(masks, num_actions, &device));
-    let values = net.values(x).reshape([rows, 1]);
+    let (log_probs, values) =
+        net.log_probs_and_values(x, illegal_tensor(masks, num_actions, &device));
+    let values = values.reshape([rows, 1]);
     let both = Tensor::cat(vec![log_probs, values], 1)
         .into_data()
         .try_into_vec::<f32>()
@@ -196,18 +197,19 @@ pub(crate) fn sample_action(
 }
 
 /// The live state of the environment between rollouts.
-pub(crate) struct Collector<'a, E: VecEnv + ?Sized> {
-    pub env: &'a mut E,
+#[derive(Clone, Debug)]
+pub(crate) struct Collector {
     /// The observations and masks the next actions are chosen from.
     pub current: VecStep,
     pub episodes: EpisodeTracker,
 }
 
-impl<E: VecEnv + ?Sized> Collector<'_, E> {
-    /// Runs `buffer.n_steps` steps of every copy under `net` (an inference copy), sampling
-    /// with `rng`, and fills `buffer` up to (not including) the advantages.
-    pub fn collect(
+impl Collector {
+    /// Runs `buffer.n_steps` steps of every copy of `env` under `net` (an inference copy),
+    /// sampling with `rng`, and fills `buffer` up to (not including) the advantages.
+    pub fn collect<E: VecEnv + ?Sized>(
         &mut self,
+        env: &mut E,
         net: &ActorCritic,
         buffer: &mut RolloutBuffer,
         rng: &mut ComponentRng,
@@ -231,7 +233,7 @@ impl<E: VecEnv + ?Sized> Collector<'_, E> {
             buffer.masks[row * a..(row + n) * a].copy_from_slice(&self.current.masks);
             buffer.values[row..row + n].copy_from_slice(&values);
 
-            self.env.step(&actions, &mut self.current)?;
+            env.step(&actions, &mut self.current)?;
 
             buffer.rewards[row..row + n].copy_from_slice(&self.current.rewards);
             buffer.terminated[row..row + n].copy_from_slice(&self.current.terminated);

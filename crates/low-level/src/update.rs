@@ -87,7 +87,7 @@ fn ppo_loss(net: &ActorCritic, batch: &Minibatch, config: &PpoConfig) -> (Tensor
     let rows = batch.old_log_probs.dims()[0];
     let clip = config.clip_coef;
     // The masked policy's log-probabilities, the chosen actions' and the entropy.
-    let log_probs = net.log_probs(batch.obs.clone(), batch.illegal.clone());
+    let (log_probs, values) = net.log_probs_and_values(batch.obs.clone(), batch.illegal.clone());
     let new_log_probs = log_probs
         .clone()
         .gather(1, batch.actions.clone())
@@ -104,7 +104,6 @@ fn ppo_loss(net: &ActorCritic, batch: &Minibatch, config: &PpoConfig) -> (Tensor
         batch.advantages.clone().neg() * ratio.clone().clamp(1.0 - clip, 1.0 + clip);
     let policy_loss = surrogate.max_pair(clipped_surrogate).mean();
     // The value loss, clipped around the rollout's values if asked.
-    let values = net.values(batch.obs.clone());
     let value_loss = if config.clip_value_loss {
         let unclipped = (values.clone() - batch.returns.clone()).square();
         let clipped_values =
