@@ -1,13 +1,15 @@
 //! A smoke-sized experiment end to end (configs/smoke.toml): the run folder's files and their
 //! schema, determinism (same config and seed, same metrics.jsonl), and refusing, resuming and
-//! restarting an existing run folder.
+//! restarting an existing run folder; and the PPO baseline's run (configs/smoke-ppo.toml).
 
 use std::path::{Path, PathBuf};
 
 use mead_experiments::{
     CONFIG_FILE, CURVE_FILE, DONE_FILE, EPISODES_FILE, EPISODES_HEADER, Existing, ExperimentConfig,
-    GRAPH_FILE, METRICS_FILE, MetricsLine, RunOptions, TIMING_FILE, run_experiment, run_seed,
+    GRAPH_FILE, METRICS_FILE, MetricsLine, PPO_DIR, RunOptions, TIMING_FILE, run_experiment,
+    run_seed,
 };
+use mead_low_level::PPO_FILE;
 
 fn smoke(sets: &[&str]) -> ExperimentConfig {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/smoke.toml");
@@ -133,4 +135,50 @@ fn an_existing_run_is_refused_resumed_or_restarted_never_overwritten() {
     assert!(err.contains("another config"), "{err}");
     run_seed(&other, 0, &options(&out, Existing::Restart)).unwrap();
     std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn a_ppo_baseline_smoke_run_writes_its_files_and_repeats_exactly() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/smoke-ppo.toml");
+    let config = ExperimentConfig::load(&path, &[]).expect("the PPO smoke config loads");
+    let a = out_dir("ppo-a");
+    let b = out_dir("ppo-b");
+    let curve = run_experiment(&config, &options(&a, Existing::Refuse)).unwrap();
+    assert!(curve.exists());
+    run_seed(&config, 0, &options(&b, Existing::Refuse)).unwrap();
+    let dir = a.join("smoke-ppo/0");
+    for file in [
+        CONFIG_FILE,
+        METRICS_FILE,
+        TIMING_FILE,
+        EPISODES_FILE,
+        DONE_FILE,
+    ] {
+        assert!(dir.join(file).exists(), "{file} missing");
+    }
+    assert!(dir.join(PPO_DIR).join(PPO_FILE).exists());
+    let metrics = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
+    let lines: Vec<MetricsLine> = metrics
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 2, "3000 frames in rounds of 1500");
+    for (i, m) in lines.iter().enumerate() {
+        assert_eq!(m.round as usize, i + 1);
+        assert!(m.frames >= 1500 * (i as u64 + 1) && (0.0..=1.0).contains(&m.eval_success));
+        assert!(m.transitions > 0 && m.explore_episodes > 0 && m.fit_steps > 0);
+        assert_eq!((m.model_accuracy, m.pairs), (0.0, 0));
+    }
+    assert!(lines[1].eval_frames > lines[0].eval_frames);
+    let episodes = std::fs::read_to_string(dir.join(EPISODES_FILE)).unwrap();
+    assert_eq!(
+        episodes.lines().count(),
+        1 + 2 * 3,
+        "three evaluation episodes per round"
+    );
+    let read = |d: &Path, f: &str| std::fs::read_to_string(d.join("smoke-ppo/0").join(f)).unwrap();
+    assert_eq!(read(&a, METRICS_FILE), read(&b, METRICS_FILE));
+    assert_eq!(read(&a, EPISODES_FILE), read(&b, EPISODES_FILE));
+    std::fs::remove_dir_all(&a).unwrap();
+    std::fs::remove_dir_all(&b).unwrap();
 }

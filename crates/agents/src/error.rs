@@ -23,6 +23,9 @@ pub enum AgentError {
         /// The last loss.
         last: String,
     },
+    /// The PPO learner failed (or refused its config).
+    #[error("PPO: {0}")]
+    Ppo(#[from] mead_low_level::PpoError),
     /// The world model failed.
     #[error("world model: {0}")]
     Model(String),

@@ -8,6 +8,10 @@
 //! [`CountLearner`] is the non-parametric comparison (Zhang et al. 2018), and with
 //! [`ExplorerKind::Random`] the random-exploration ablation.
 //!
+//! [`PpoAgent`] is the paper's model-free baseline: PPO with a set-attention actor-critic on
+//! the Ab-MDP itself ([`AbMdpLearningEnv`]), run in the same rounds and reporting the same
+//! [`RoundReport`]; both agents are [`RoundAgent`]s.
+//!
 //! The agent is generic over the environment, object map and behaviours, so it runs on any
 //! task a registry can build; evaluation success is always the environment's own reward.
 //!
@@ -45,6 +49,8 @@ mod learner;
 mod learners;
 mod mead;
 mod memory;
+mod ppo_baseline;
+mod rounds;
 
 pub use error::AgentError;
 pub use explorer::{Explorer, ExplorerKind};
@@ -55,3 +61,5 @@ pub use mead::{
     TraceStep,
 };
 pub use memory::{Corrected, EpisodeMemory};
+pub use ppo_baseline::{AbMdpLearningEnv, PpoAgent, PpoAgentConfig};
+pub use rounds::RoundAgent;

@@ -35,12 +35,16 @@ pub struct ExperimentConfig {
     pub output: OutputSection,
     /// The real game's bridge (the `minihack-real/...` tasks).
     pub env: EnvSection,
+    /// The PPO baseline (`agent.kind = "ppo"`).
+    pub ppo: PpoSection,
 }
 
 /// `[agent]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AgentSection {
+    /// "mead" or "ppo".
+    pub kind: AgentKind,
     /// Exploration frames in all.
     pub total_frames: u64,
     /// Frames between two fits.
@@ -55,6 +59,111 @@ pub struct AgentSection {
     pub explorer: ExplorerChoice,
     /// Weight of the model against the evaluation episode's own outcomes (0: off).
     pub episode_memory: f64,
+}
+
+/// Which agent runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AgentKind {
+    /// MEAD (`[mcts]`, `[dijkstra]`, `[model]` or `[count]` apply).
+    Mead,
+    /// The model-free PPO baseline on the Ab-MDP (`[ppo]` applies).
+    Ppo,
+}
+
+/// `[ppo]`: the PPO baseline's learner.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PpoSection {
+    /// Environment copies trained on together.
+    pub num_envs: usize,
+    /// Abstract steps per copy per rollout.
+    pub n_steps: usize,
+    /// Passes over each rollout.
+    pub n_epochs: usize,
+    /// Minibatches per pass.
+    pub n_minibatches: usize,
+    /// Adam's learning rate.
+    pub learning_rate: f64,
+    /// Adam's epsilon.
+    pub adam_eps: f64,
+    /// Discount γ per abstract step.
+    pub gamma: f64,
+    /// GAE's λ.
+    pub gae_lambda: f64,
+    /// Clip range of the surrogate (and value) objective.
+    pub clip_coef: f64,
+    /// Entropy bonus weight.
+    pub ent_coef: f64,
+    /// Value loss weight.
+    pub vf_coef: f64,
+    /// Global gradient-norm clip.
+    pub max_grad_norm: f64,
+    /// Item slots of the observation.
+    pub max_items: usize,
+    /// Identity embedding width.
+    pub identity_dim: usize,
+    /// Encoder width.
+    pub d_model: usize,
+    /// Attention heads.
+    pub heads: usize,
+    /// Encoder layers.
+    pub layers: usize,
+    /// Feed-forward width.
+    pub ff_dim: usize,
+    /// Evaluate greedily (true) or by sampling the policy (false).
+    pub eval_greedy: bool,
+}
+
+impl PpoSection {
+    /// The learner's config.
+    pub fn ppo_config(&self) -> mead_low_level::PpoConfig {
+        mead_low_level::PpoConfig {
+            n_steps: self.n_steps,
+            gamma: self.gamma,
+            gae_lambda: self.gae_lambda,
+            n_epochs: self.n_epochs,
+            n_minibatches: self.n_minibatches,
+            clip_coef: self.clip_coef,
+            vf_coef: self.vf_coef,
+            ent_coef: self.ent_coef,
+            learning_rate: self.learning_rate,
+            adam_eps: self.adam_eps as f32,
+            max_grad_norm: Some(self.max_grad_norm),
+            network: mead_low_level::Network::SetAttention(mead_low_level::SetAttentionConfig {
+                slots: self.max_items,
+                d_model: self.d_model,
+                heads: self.heads,
+                layers: self.layers,
+                ff_dim: self.ff_dim,
+            }),
+            ..mead_low_level::PpoConfig::default()
+        }
+    }
+
+    /// Checks the section; the error names the key.
+    fn validate(&self) -> Result<(), (String, String)> {
+        for (key, v) in [
+            ("num_envs", self.num_envs),
+            ("max_items", self.max_items),
+            ("identity_dim", self.identity_dim),
+        ] {
+            if v == 0 {
+                return Err((format!("ppo.{key}"), "must be positive".into()));
+            }
+        }
+        match self.ppo_config().validate_for(self.num_envs) {
+            Ok(()) => Ok(()),
+            Err(mead_low_level::PpoError::InvalidConfig { field, reason }) => {
+                let key = match field {
+                    "network.slots" => "max_items",
+                    other => other.strip_prefix("network.").unwrap_or(other),
+                };
+                Err((format!("ppo.{key}"), reason))
+            }
+            Err(e) => Err(("ppo".into(), e.to_string())),
+        }
+    }
 }
 
 /// The success model.
@@ -394,6 +503,9 @@ impl ExperimentConfig {
         if md.max_steps < md.min_steps {
             return bad("model.max_steps", "must be at least model.min_steps");
         }
+        if let Err((key, why)) = self.ppo.validate() {
+            return bad(&key, &why);
+        }
         Ok(())
     }
 
@@ -466,6 +578,13 @@ mod tests {
             ("model.max_steps=10", "`model.max_steps`"),
             ("env.step_timeout_s=0", "`env.step_timeout_s`"),
             ("env.python=\"/no/such/python\"", "`env.python`"),
+            ("agent.kind=\"dreamer\"", "agent"),
+            ("ppo.num_envs=0", "`ppo.num_envs`"),
+            ("ppo.gamma=1.5", "`ppo.gamma`"),
+            ("ppo.learning_rate=0", "`ppo.learning_rate`"),
+            ("ppo.heads=3", "`ppo.heads`"),
+            ("ppo.n_minibatches=7", "`ppo.n_minibatches`"),
+            ("ppo.max_items=0", "`ppo.max_items`"),
         ];
         for (set, key) in cases {
             let err = load(MINIMAL, &[set]).unwrap_err().to_string();

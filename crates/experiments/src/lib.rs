@@ -32,8 +32,9 @@ mod report;
 mod run;
 
 pub use config::{
-    AgentSection, CountSection, DEFAULTS, DijkstraSection, ExperimentConfig, ExplorerChoice,
-    IdentityChoice, MctsSection, ModelKind, ModelSection, OutputSection,
+    AgentKind, AgentSection, CountSection, DEFAULTS, DijkstraSection, ExperimentConfig,
+    ExplorerChoice, IdentityChoice, MctsSection, ModelKind, ModelSection, OutputSection,
+    PpoSection,
 };
 pub use error::ExperimentError;
 pub use folder::{
@@ -43,6 +44,6 @@ pub use folder::{
 pub use plot::{Curve, learning_curve_svg, mean_and_ci};
 pub use report::{Summary, report_table, summarize};
 pub use run::{
-    CURVE_FILE, MetricsLine, RunOptions, learner, mead_config, read_curve, run_experiment,
+    CURVE_FILE, MetricsLine, PPO_DIR, RunOptions, learner, mead_config, read_curve, run_experiment,
     run_seed, write_learning_curve,
 };

@@ -7,13 +7,14 @@ use std::time::Instant;
 use mead_abstraction::rng::component_rng;
 use mead_abstraction::{AbMdp, AbstractState, Behaviours, Env, Goal, ObjectMap};
 use mead_agents::{
-    AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig, RoundMetrics,
+    AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig, PpoAgent,
+    PpoAgentConfig, RoundAgent, RoundMetrics,
 };
 use mead_planners::{DijkstraConfig, MctsConfig, extract_world_graph};
 use rand_chacha::rand_core::Rng as _;
 
 use crate::ExperimentError;
-use crate::config::{ExperimentConfig, ExplorerChoice, ModelKind};
+use crate::config::{AgentKind, ExperimentConfig, ExplorerChoice, ModelKind};
 use crate::folder::{Existing, GRAPH_FILE, METRICS_FILE, RunFolder};
 use crate::plot::{Curve, learning_curve_svg};
 
@@ -91,10 +92,29 @@ pub fn run_seed(
     // The environments first: a real game that cannot start fails before anything is written.
     let spec =
         mead_envs::lookup(&config.task).map_err(|e| ExperimentError::Config(e.to_string()))?;
-    let mut seeds = component_rng(seed, "behaviour-seeds");
-    let (s1, s2) = (seeds.next_u64(), seeds.next_u64());
     let k = config.agent.k;
     let built = |e: mead_envs::RegistryError| ExperimentError::Agent(e.to_string());
+    if config.agent.kind == AgentKind::Ppo {
+        // The evaluation Ab-MDP, then one per training copy, each with its own behaviour seed.
+        let mut seeds = component_rng(seed, "ppo-baseline/behaviour-seeds");
+        let mut next = || seeds.next_u64();
+        let copies = config.ppo.num_envs;
+        if spec.crafting_task().is_some() {
+            let eval = spec.make_crafting_abmdp(next(), k).map_err(built)?;
+            let train = (0..copies)
+                .map(|_| spec.make_crafting_abmdp(next(), k).map_err(built))
+                .collect::<Result<_, _>>()?;
+            return run_ppo(config, seed, opts, train, eval);
+        }
+        let bridge = config.env.bridge();
+        let eval = spec.make_abmdp_with(next(), k, &bridge).map_err(built)?;
+        let train = (0..copies)
+            .map(|_| spec.make_abmdp_with(next(), k, &bridge).map_err(built))
+            .collect::<Result<_, _>>()?;
+        return run_ppo(config, seed, opts, train, eval);
+    }
+    let mut seeds = component_rng(seed, "behaviour-seeds");
+    let (s1, s2) = (seeds.next_u64(), seeds.next_u64());
     if spec.crafting_task().is_some() {
         let explore = spec.make_crafting_abmdp(s1, k).map_err(built)?;
         let eval = spec.make_crafting_abmdp(s2, k).map_err(built)?;
@@ -133,12 +153,88 @@ where
         seed,
     )
     .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+    drive(config, seed, opts, &mut folder, &mut agent)?;
+    let start: AbstractState = agent
+        .sample_start()
+        .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+    let abmdp = agent.explore_abmdp();
+    let behaviours = abmdp.behaviours();
+    let candidates = |x: &AbstractState| behaviours.candidates(x);
+    let graph = extract_world_graph(
+        &agent.learner().model(),
+        &candidates,
+        &start,
+        config.output.graph_threshold,
+        config.output.graph_max_nodes,
+    );
+    let map = abmdp.map();
+    folder.write(
+        GRAPH_FILE,
+        &graph.to_dot(|id| map.describe(id), map.attributes()),
+    )?;
+    folder.finish()?;
+    Ok(())
+}
+
+/// Runs the PPO baseline on `train` (one Ab-MDP per copy) and `eval` into the seed's run
+/// folder; its learner is saved in `ppo/` at the end.
+fn run_ppo<E, M, B>(
+    config: &ExperimentConfig,
+    seed: u64,
+    opts: &RunOptions,
+    train: Vec<AbMdp<E, M, B>>,
+    eval: AbMdp<E, M, B>,
+) -> Result<(), ExperimentError>
+where
+    E: Env,
+    M: ObjectMap<E::Obs>,
+    B: Behaviours<E::Obs>,
+{
+    let dir = opts.out.join(&config.name).join(seed.to_string());
+    let mut folder = RunFolder::open(&dir, &config.to_toml(), opts.existing)?;
+    let p = &config.ppo;
+    let agent_config = PpoAgentConfig {
+        total_frames: config.agent.total_frames,
+        frames_per_round: config.agent.frames_per_round,
+        eval_episodes: config.agent.eval_episodes,
+        eval_greedy: p.eval_greedy,
+        max_items: p.max_items,
+        ppo: p.ppo_config(),
+    };
+    let embedder = std::sync::Arc::new(
+        mead_abstraction::embedding::HashedTextEmbedder::new(p.identity_dim)
+            .with_head_weight(config.model.identity_head_weight),
+    );
+    let mut agent = PpoAgent::new(train, eval, embedder, agent_config, seed)
+        .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+    drive(config, seed, opts, &mut folder, &mut agent)?;
+    agent
+        .ppo()
+        .save(folder.dir().join(PPO_DIR))
+        .map_err(|e| ExperimentError::Io(e.to_string()))?;
+    folder.finish()?;
+    Ok(())
+}
+
+/// The folder of a PPO baseline run that holds its trained learner.
+pub const PPO_DIR: &str = "ppo";
+
+/// Runs `agent`'s rounds until its budget is spent, appending each round to `folder` (or, on
+/// resume, checking it against the written one), with a progress line per round.
+fn drive<A: RoundAgent>(
+    config: &ExperimentConfig,
+    seed: u64,
+    opts: &RunOptions,
+    folder: &mut RunFolder,
+    agent: &mut A,
+) -> Result<(), ExperimentError> {
     let rounds = config
         .agent
         .total_frames
         .div_ceil(config.agent.frames_per_round);
     let started = Instant::now();
     let written = folder.written.clone();
+    let dir = folder.dir().to_path_buf();
     while !agent.finished() {
         let round_start = Instant::now();
         let report = agent
@@ -202,25 +298,6 @@ where
         }
         tracing::info!(name = %config.name, seed, round = m.round, frames = m.frames, success = m.eval_success, "round done");
     }
-    let start: AbstractState = agent
-        .sample_start()
-        .map_err(|e| ExperimentError::Agent(e.to_string()))?;
-    let abmdp = agent.explore_abmdp();
-    let behaviours = abmdp.behaviours();
-    let candidates = |x: &AbstractState| behaviours.candidates(x);
-    let graph = extract_world_graph(
-        &agent.learner().model(),
-        &candidates,
-        &start,
-        config.output.graph_threshold,
-        config.output.graph_max_nodes,
-    );
-    let map = abmdp.map();
-    folder.write(
-        GRAPH_FILE,
-        &graph.to_dot(|id| map.describe(id), map.attributes()),
-    )?;
-    folder.finish()?;
     Ok(())
 }
 

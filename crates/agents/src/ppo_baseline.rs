@@ -1,0 +1,453 @@
+//! The paper's model-free baseline (App. "Baseline Methods"): PPO on the Ab-MDP, with a
+//! set-attention actor-critic over the abstract state.
+//!
+//! [`AbMdpLearningEnv`] wraps an [`AbMdp`] as a [`LearningEnv`]:
+//!
+//! - **observation**: the items of [`AbMdp::state`] in its (sorted) order, as `max_items`
+//!   slots of `identity embedding ‖ attribute one-hot ‖ presence flag`; slots past the state's
+//!   items are zeros (presence 0). A state with more than `max_items` items is an error naming
+//!   the limit.
+//! - **action**: `slot × num_attributes + attribute`, the behaviour "give the slot's item this
+//!   attribute", legal exactly when `Behaviour::new(item, attribute)` is one of
+//!   [`AbMdp::candidates`] (candidates that change more than one item have no action).
+//! - **reward**: the environment's extrinsic reward ([`AbstractStep::reward`]); the episode
+//!   ends when the low-level episode does (terminated or truncated, as the low level says).
+//!
+//! [`PpoAgent`] trains [`Ppo`] with [`Network::SetAttention`](mead_low_level::Network) on
+//! `num_envs` such copies in rounds, as MEAD runs: train for `frames_per_round` primitive
+//! steps (whole PPO updates, so a round ends on the update that crosses its budget), then play
+//! `eval_episodes` fresh episodes on a separate evaluation Ab-MDP and report the same
+//! [`RoundReport`] as MEAD.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
+
+use mead_abstraction::embedding::IdentityEmbedder;
+use mead_abstraction::rng::{ComponentRng, component_rng};
+use mead_abstraction::{
+    AbMdp, AbMdpError, AbstractStep, Attribute, Behaviour, Behaviours, Env, EnvError, Identity,
+    Item, ObjectMap,
+};
+use mead_low_level::{LearningEnv, Network, Outcome, Ppo, PpoConfig, SyncVecEnv, TrainingSession};
+use rand_chacha::rand_core::Rng as _;
+
+use crate::{AgentError, EvalEpisode, RoundAgent, RoundMetrics, RoundReport};
+
+/// An [`AbMdp`] as a [`LearningEnv`] (see the [module docs](self) for the encoding), counting
+/// the frames, transitions and episodes it runs.
+pub struct AbMdpLearningEnv<E, M, B> {
+    abmdp: AbMdp<E, M, B>,
+    embedder: Arc<dyn IdentityEmbedder>,
+    /// Identity embeddings, computed once per identity from the map's description.
+    embeddings: BTreeMap<Identity, Vec<f32>>,
+    max_items: usize,
+    num_attributes: usize,
+    frames: u64,
+    transitions: u64,
+    episodes: u64,
+    /// (identity, attribute, new attribute) of every behaviour seen to succeed.
+    discovered: BTreeSet<(Identity, Attribute, Attribute)>,
+    last: Option<AbstractStep>,
+}
+
+fn env_error(e: AbMdpError) -> EnvError {
+    match e {
+        AbMdpError::Env(e) => e,
+        other => EnvError::Backend {
+            context: "the Ab-MDP refused the PPO baseline's call".into(),
+            source: Box::new(other),
+        },
+    }
+}
+
+fn baseline_error(context: String, reason: String) -> EnvError {
+    EnvError::Backend {
+        context,
+        source: reason.into(),
+    }
+}
+
+impl<E, M, B> AbMdpLearningEnv<E, M, B>
+where
+    E: Env,
+    M: ObjectMap<E::Obs>,
+    B: Behaviours<E::Obs>,
+{
+    /// Wraps `abmdp`, embedding identities with `embedder`, for states of at most `max_items`
+    /// items.
+    pub fn new(
+        abmdp: AbMdp<E, M, B>,
+        embedder: Arc<dyn IdentityEmbedder>,
+        max_items: usize,
+    ) -> Result<Self, AgentError> {
+        let num_attributes = abmdp.map().attributes().len();
+        if max_items == 0 || num_attributes == 0 || embedder.dim() == 0 {
+            return Err(AgentError::Config(format!(
+                "the PPO baseline needs max_items, attributes and an embedding width ≥ 1 (got {max_items}, {num_attributes}, {})",
+                embedder.dim()
+            )));
+        }
+        Ok(Self {
+            abmdp,
+            embedder,
+            embeddings: BTreeMap::new(),
+            max_items,
+            num_attributes,
+            frames: 0,
+            transitions: 0,
+            episodes: 0,
+            discovered: BTreeSet::new(),
+            last: None,
+        })
+    }
+
+    /// The width of one item slot: identity embedding, attribute one-hot, presence flag.
+    pub fn item_dim(&self) -> usize {
+        self.embedder.dim() + self.num_attributes + 1
+    }
+
+    /// The attributes of the object map (the choices per slot).
+    pub fn num_attributes(&self) -> usize {
+        self.num_attributes
+    }
+
+    /// Primitive steps taken so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Abstract transitions taken so far.
+    pub fn transitions(&self) -> u64 {
+        self.transitions
+    }
+
+    /// Episodes started so far.
+    pub fn episodes(&self) -> u64 {
+        self.episodes
+    }
+
+    /// The valid transitions (identity, attribute, new attribute) seen to succeed.
+    pub fn discovered(&self) -> &BTreeSet<(Identity, Attribute, Attribute)> {
+        &self.discovered
+    }
+
+    /// The abstract step of the last [`step`](LearningEnv::step), if any since the last reset.
+    pub fn last_step(&self) -> Option<&AbstractStep> {
+        self.last.as_ref()
+    }
+
+    /// The wrapped Ab-MDP.
+    pub fn abmdp(&self) -> &AbMdp<E, M, B> {
+        &self.abmdp
+    }
+
+    /// The behaviour an action names in the current state, if it is legal.
+    fn behaviour(&self, action: usize) -> Option<Behaviour> {
+        let (slot, attribute) = (action / self.num_attributes, action % self.num_attributes);
+        let item = *self.abmdp.state().items().get(slot)?;
+        let b = Behaviour::new(item, Attribute(u8::try_from(attribute).ok()?));
+        self.abmdp.candidates().contains(&b).then_some(b)
+    }
+
+    /// Writes the current state's observation and action mask; with `need_action`, refuses a
+    /// state that allows no action.
+    fn observe(
+        &mut self,
+        obs: &mut [f32],
+        mask: &mut [bool],
+        need_action: bool,
+    ) -> Result<(), EnvError> {
+        let items: Vec<Item> = self.abmdp.state().items().to_vec();
+        if items.len() > self.max_items {
+            return Err(baseline_error(
+                format!(
+                    "the PPO baseline's observation holds at most {} items (`ppo.max_items`)",
+                    self.max_items
+                ),
+                format!(
+                    "the state {} has {} items; raise ppo.max_items",
+                    self.abmdp.state(),
+                    items.len()
+                ),
+            ));
+        }
+        let candidates: BTreeSet<Behaviour> = self.abmdp.candidates().into_iter().collect();
+        let (width, emb, a) = (self.item_dim(), self.embedder.dim(), self.num_attributes);
+        obs.fill(0.0);
+        mask.fill(false);
+        for (slot, item) in items.iter().enumerate() {
+            if !self.embeddings.contains_key(&item.identity) {
+                let description = self.abmdp.map().describe(item.identity);
+                self.embeddings
+                    .insert(item.identity, self.embedder.embed(&description));
+            }
+            let row = &mut obs[slot * width..(slot + 1) * width];
+            row[..emb].copy_from_slice(&self.embeddings[&item.identity]);
+            row[emb + usize::from(item.attribute.0)] = 1.0;
+            row[width - 1] = 1.0;
+            for (choice, legal) in mask[slot * a..(slot + 1) * a].iter_mut().enumerate() {
+                let to = Attribute(u8::try_from(choice).expect("at most 256 attributes"));
+                *legal = candidates.contains(&Behaviour::new(*item, to));
+            }
+        }
+        if need_action && !mask.contains(&true) {
+            return Err(baseline_error(
+                "the PPO baseline needs a single-item candidate behaviour".into(),
+                format!("the state {} offers none", self.abmdp.state()),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl<E, M, B> LearningEnv for AbMdpLearningEnv<E, M, B>
+where
+    E: Env,
+    M: ObjectMap<E::Obs>,
+    B: Behaviours<E::Obs>,
+{
+    fn obs_dim(&self) -> usize {
+        self.max_items * self.item_dim()
+    }
+
+    fn num_actions(&self) -> usize {
+        self.max_items * self.num_attributes
+    }
+
+    fn reset(&mut self, seed: u64, obs: &mut [f32], mask: &mut [bool]) -> Result<(), EnvError> {
+        self.abmdp.reset(seed).map_err(env_error)?;
+        self.episodes += 1;
+        self.last = None;
+        self.observe(obs, mask, true)
+    }
+
+    fn step(
+        &mut self,
+        action: usize,
+        obs: &mut [f32],
+        mask: &mut [bool],
+    ) -> Result<Outcome, EnvError> {
+        let Some(b) = self.behaviour(action) else {
+            return Err(baseline_error(
+                "the PPO baseline chose a masked action".into(),
+                format!(
+                    "action {action} is not a candidate in {}",
+                    self.abmdp.state()
+                ),
+            ));
+        };
+        let out = self.abmdp.step(&b).map_err(env_error)?;
+        self.frames += u64::from(out.frames);
+        self.transitions += 1;
+        if out.success {
+            self.discovered
+                .insert((b.item.identity, b.item.attribute, b.to));
+        }
+        let outcome = Outcome {
+            reward: out.reward as f32,
+            terminated: out.terminated,
+            truncated: out.truncated,
+        };
+        self.last = Some(out);
+        self.observe(obs, mask, !outcome.done())?;
+        Ok(outcome)
+    }
+}
+
+/// The PPO baseline's schedule and learner.
+#[derive(Clone, Debug)]
+pub struct PpoAgentConfig {
+    /// Training frames in all (the x-axis of the paper's plots).
+    pub total_frames: u64,
+    /// Training frames between two evaluations (rounded up to whole PPO updates).
+    pub frames_per_round: u64,
+    /// Evaluation episodes per round.
+    pub eval_episodes: usize,
+    /// Evaluate with the most probable action (true) or by sampling the policy (false).
+    pub eval_greedy: bool,
+    /// Item slots of the observation; a state with more items is an error.
+    pub max_items: usize,
+    /// PPO's hyper-parameters; a set-attention network must have `slots == max_items`.
+    pub ppo: PpoConfig,
+}
+
+/// PPO on the Ab-MDP, trained on `num_envs` copies and evaluated on a separate one.
+pub struct PpoAgent<E, M, B> {
+    ppo: Ppo,
+    train: SyncVecEnv<AbMdpLearningEnv<E, M, B>>,
+    session: TrainingSession,
+    eval: AbMdpLearningEnv<E, M, B>,
+    config: PpoAgentConfig,
+    eval_seeds: ComponentRng,
+    eval_actions: ComponentRng,
+    eval_frames: u64,
+    round: u32,
+}
+
+impl<E, M, B> PpoAgent<E, M, B>
+where
+    E: Env,
+    M: ObjectMap<E::Obs>,
+    B: Behaviours<E::Obs>,
+{
+    /// An agent training on `train` (one Ab-MDP per PPO copy, at least one) and evaluating
+    /// on `eval`, embedding identities with `embedder`; every random stream derives from
+    /// `seed`.
+    pub fn new(
+        train: Vec<AbMdp<E, M, B>>,
+        eval: AbMdp<E, M, B>,
+        embedder: Arc<dyn IdentityEmbedder>,
+        config: PpoAgentConfig,
+        seed: u64,
+    ) -> Result<Self, AgentError> {
+        if config.frames_per_round == 0 || config.total_frames == 0 {
+            return Err(AgentError::Config(
+                "total_frames and frames_per_round must be positive".into(),
+            ));
+        }
+        if train.is_empty() {
+            return Err(AgentError::Config(
+                "the PPO baseline needs at least one training environment".into(),
+            ));
+        }
+        if let Network::SetAttention(set) = &config.ppo.network
+            && set.slots != config.max_items
+        {
+            return Err(AgentError::Config(format!(
+                "the set-attention network has {} slots but the observation {} items",
+                set.slots, config.max_items
+            )));
+        }
+        let wrap = |abmdp| AbMdpLearningEnv::new(abmdp, embedder.clone(), config.max_items);
+        let envs = train.into_iter().map(wrap).collect::<Result<Vec<_>, _>>()?;
+        let eval = wrap(eval)?;
+        let mut train = SyncVecEnv::new(envs, seed);
+        let ppo = Ppo::new(config.ppo.clone(), eval.obs_dim(), eval.num_actions(), seed)?;
+        let session = ppo.start_training(&mut train)?;
+        Ok(Self {
+            ppo,
+            train,
+            session,
+            eval,
+            config,
+            eval_seeds: component_rng(seed, "ppo-baseline/eval-episodes"),
+            eval_actions: component_rng(seed, "ppo-baseline/eval-actions"),
+            eval_frames: 0,
+            round: 0,
+        })
+    }
+
+    /// Training frames so far (all copies).
+    pub fn frames(&self) -> u64 {
+        self.train.envs().iter().map(AbMdpLearningEnv::frames).sum()
+    }
+
+    /// The learner.
+    pub fn ppo(&self) -> &Ppo {
+        &self.ppo
+    }
+
+    /// The evaluation environment (its object map names identities and attributes).
+    pub fn eval_env(&self) -> &AbMdpLearningEnv<E, M, B> {
+        &self.eval
+    }
+
+    /// One evaluation episode from `seed`.
+    fn eval_episode(&mut self, seed: u64) -> Result<EvalEpisode, AgentError> {
+        let (d, a) = (self.eval.obs_dim(), self.eval.num_actions());
+        let (mut obs, mut mask) = (vec![0.0; d], vec![false; a]);
+        self.eval
+            .reset(seed, &mut obs, &mut mask)
+            .map_err(AbMdpError::from)?;
+        let mut ep = EvalEpisode {
+            seed,
+            success: false,
+            ret: 0.0,
+            frames: 0,
+            abstract_steps: 0,
+            unplanned_steps: 0,
+        };
+        loop {
+            let action = if self.config.eval_greedy {
+                self.ppo.greedy_actions(&obs, &mask)?[0]
+            } else {
+                self.ppo
+                    .sample_actions(&obs, &mask, &mut self.eval_actions)?[0]
+            };
+            self.eval
+                .step(action, &mut obs, &mut mask)
+                .map_err(AbMdpError::from)?;
+            let out = self.eval.last_step().expect("a step was taken");
+            ep.ret += out.reward;
+            ep.frames += out.frames;
+            ep.abstract_steps += 1;
+            if out.done() {
+                // As MEAD's evaluation: the environment paid its reward at the end.
+                ep.success = out.reward > 0.5;
+                return Ok(ep);
+            }
+        }
+    }
+}
+
+impl<E, M, B> RoundAgent for PpoAgent<E, M, B>
+where
+    E: Env,
+    M: ObjectMap<E::Obs>,
+    B: Behaviours<E::Obs>,
+{
+    fn finished(&self) -> bool {
+        self.frames() >= self.config.total_frames
+    }
+
+    /// One round: PPO updates until `frames_per_round` more frames (or the total) are
+    /// trained on, then `eval_episodes` evaluation episodes.
+    ///
+    /// The metrics MEAD has and PPO has not are zero: `model_accuracy` (no world model),
+    /// `fit_resets` and `pairs`; `fit_steps` counts the round's gradient steps (minibatches),
+    /// `unique_transitions` the (identity, attribute, new attribute) triples seen to succeed
+    /// in training, `transitions` the training abstract steps and `explore_episodes` the
+    /// training episodes started. A lost episode is not recovered: `interrupted_episodes`
+    /// stays 0 and an interruption ends the run.
+    fn run_round(&mut self) -> Result<RoundReport, AgentError> {
+        self.round += 1;
+        let target = (self.frames() + self.config.frames_per_round).min(self.config.total_frames);
+        let mut fit_steps = 0u64;
+        while self.frames() < target {
+            let stats = self.ppo.update(&mut self.train, &mut self.session)?;
+            fit_steps += (stats.epochs * self.config.ppo.n_minibatches) as u64;
+            tracing::debug!(
+                update = stats.update,
+                return_ = stats.mean_episode_return,
+                entropy = stats.entropy,
+                "PPO baseline update"
+            );
+        }
+        let mut episodes = Vec::with_capacity(self.config.eval_episodes);
+        for _ in 0..self.config.eval_episodes {
+            let seed = self.eval_seeds.next_u64();
+            let ep = self.eval_episode(seed)?;
+            self.eval_frames += u64::from(ep.frames);
+            episodes.push(ep);
+        }
+        let n = episodes.len().max(1) as f64;
+        let envs = self.train.envs();
+        let discovered: BTreeSet<_> = envs.iter().flat_map(|e| e.discovered().iter()).collect();
+        let metrics = RoundMetrics {
+            round: self.round,
+            frames: self.frames(),
+            eval_frames: self.eval_frames,
+            eval_success: episodes.iter().filter(|e| e.success).count() as f64 / n,
+            eval_return: episodes.iter().map(|e| e.ret).sum::<f64>() / n,
+            model_accuracy: 0.0,
+            fit_steps,
+            fit_resets: 0,
+            unique_transitions: discovered.len(),
+            pairs: 0,
+            transitions: envs.iter().map(AbMdpLearningEnv::transitions).sum(),
+            explore_episodes: envs.iter().map(AbMdpLearningEnv::episodes).sum(),
+            interrupted_episodes: 0,
+        };
+        Ok(RoundReport { metrics, episodes })
+    }
+}
