@@ -451,3 +451,78 @@ where
         Ok(RoundReport { metrics, episodes })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mead_abstraction::embedding::HashedTextEmbedder;
+
+    const EMB: usize = 4;
+
+    fn wrap<E, M, B>(abmdp: AbMdp<E, M, B>, max_items: usize) -> AbMdpLearningEnv<E, M, B>
+    where
+        E: Env,
+        M: ObjectMap<E::Obs>,
+        B: Behaviours<E::Obs>,
+    {
+        AbMdpLearningEnv::new(abmdp, Arc::new(HashedTextEmbedder::new(EMB)), max_items).unwrap()
+    }
+
+    fn freeze_wand() -> mead_envs::registry::MiniHackAbMdp {
+        let task = mead_envs::lookup("minihack/freeze-wand").unwrap();
+        task.make_abmdp(1, 8).unwrap()
+    }
+
+    #[test]
+    fn the_observation_and_mask_encode_the_state_and_its_candidates() {
+        let mut env = wrap(freeze_wand(), 16);
+        let (w, a) = (env.item_dim(), env.num_attributes());
+        assert_eq!((env.obs_dim(), env.num_actions()), (16 * w, 16 * a));
+        let (mut obs, mut mask) = (vec![0.0; env.obs_dim()], vec![false; env.num_actions()]);
+        env.reset(3, &mut obs, &mut mask).unwrap();
+        let state = env.abmdp().state().clone();
+        let candidates = env.abmdp().candidates();
+        assert!(state.len() >= 2, "{state}");
+        for slot in 0..16 {
+            let row = &obs[slot * w..(slot + 1) * w];
+            match state.items().get(slot) {
+                Some(item) => {
+                    assert_eq!(row[w - 1], 1.0);
+                    let one_hot: Vec<f32> = row[EMB..EMB + a].to_vec();
+                    let hot = usize::from(item.attribute.0);
+                    assert!(
+                        one_hot
+                            .iter()
+                            .enumerate()
+                            .all(|(i, &x)| x == f32::from(i == hot))
+                    );
+                }
+                None => assert!(row.iter().all(|&x| x == 0.0), "padding slot {slot}"),
+            }
+        }
+        // The legal actions are exactly the candidates.
+        let legal: BTreeSet<Behaviour> = (0..env.num_actions())
+            .filter(|&i| mask[i])
+            .map(|i| env.behaviour(i).expect("a legal action names a candidate"))
+            .collect();
+        assert_eq!(legal, candidates.iter().copied().collect());
+        let masked = mask.iter().position(|&l| !l).unwrap();
+        assert!(env.step(masked, &mut obs, &mut mask).is_err());
+        let action = mask.iter().position(|&l| l).unwrap();
+        let out = env.step(action, &mut obs, &mut mask).unwrap();
+        let last = env.last_step().unwrap();
+        assert_eq!(out.reward, last.reward as f32);
+        assert_eq!(
+            (env.frames(), env.transitions()),
+            (u64::from(last.frames), 1)
+        );
+    }
+
+    #[test]
+    fn a_state_with_more_items_than_slots_is_an_error_naming_the_limit() {
+        let mut env = wrap(freeze_wand(), 1);
+        let (mut obs, mut mask) = (vec![0.0; env.obs_dim()], vec![false; env.num_actions()]);
+        let err = env.reset(3, &mut obs, &mut mask).unwrap_err().to_string();
+        assert!(err.contains("ppo.max_items"), "{err}");
+    }
+}
