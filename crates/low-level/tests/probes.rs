@@ -165,3 +165,106 @@ fn training_speed_on_a_probe() {
     eprintln!("last update: {:?}", stats.last().unwrap());
     assert_eq!(stats.len(), 32);
 }
+
+/// A set probe for the set-attention network: two or three items in three slots, each
+/// `[x, presence]`; one action per slot (padding slots masked out); +1 for choosing the item
+/// with the largest x, −1 otherwise, in one-step episodes. Solving it needs the items to be
+/// compared with each other, which is what the attention does.
+struct SetArgmax {
+    obs: [f32; 6],
+    count: usize,
+}
+
+impl SetArgmax {
+    fn new() -> Self {
+        Self {
+            obs: [0.0; 6],
+            count: 0,
+        }
+    }
+
+    fn draw(seed: u64) -> ([f32; 6], usize) {
+        let mut rng = mead_abstraction::rng::component_rng(seed, "set-probe");
+        let count = 2 + mead_abstraction::rng::below(&mut rng, 2) as usize;
+        let mut obs = [0.0; 6];
+        for slot in 0..count {
+            obs[2 * slot] = (2.0 * mead_abstraction::rng::unit(&mut rng) - 1.0) as f32;
+            obs[2 * slot + 1] = 1.0;
+        }
+        (obs, count)
+    }
+
+    fn best(obs: &[f32], count: usize) -> usize {
+        (0..count)
+            .max_by(|&a, &b| obs[2 * a].total_cmp(&obs[2 * b]))
+            .unwrap()
+    }
+}
+
+impl LearningEnv for SetArgmax {
+    fn obs_dim(&self) -> usize {
+        6
+    }
+    fn num_actions(&self) -> usize {
+        3
+    }
+    fn reset(
+        &mut self,
+        seed: u64,
+        obs: &mut [f32],
+        mask: &mut [bool],
+    ) -> Result<(), mead_abstraction::EnvError> {
+        (self.obs, self.count) = Self::draw(seed);
+        obs.copy_from_slice(&self.obs);
+        for (i, m) in mask.iter_mut().enumerate() {
+            *m = i < self.count;
+        }
+        Ok(())
+    }
+    fn step(
+        &mut self,
+        action: usize,
+        obs: &mut [f32],
+        mask: &mut [bool],
+    ) -> Result<mead_low_level::Outcome, mead_abstraction::EnvError> {
+        obs.copy_from_slice(&self.obs);
+        mask.fill(true);
+        let reward = if action == Self::best(&self.obs, self.count) {
+            1.0
+        } else {
+            -1.0
+        };
+        Ok(mead_low_level::Outcome {
+            reward,
+            terminated: true,
+            truncated: false,
+        })
+    }
+}
+
+#[test]
+fn the_set_attention_network_learns_to_compare_items() {
+    let config = PpoConfig {
+        n_steps: 16,
+        learning_rate: 3e-3,
+        network: mead_low_level::Network::SetAttention(mead_low_level::SetAttentionConfig {
+            slots: 3,
+            d_model: 16,
+            heads: 2,
+            layers: 1,
+            ff_dim: 32,
+        }),
+        ..PpoConfig::default()
+    };
+    let (ppo, _, _) = train(config, SetArgmax::new, 16_000, 8);
+    let mut right = 0;
+    for seed in 0..200 {
+        let (obs, count) = SetArgmax::draw(1_000_000 + seed);
+        let mask: Vec<bool> = (0..3).map(|i| i < count).collect();
+        let action = ppo.greedy_actions(&obs, &mask).unwrap()[0];
+        right += usize::from(action == SetArgmax::best(&obs, count));
+    }
+    eprintln!("set probe: {right}/200 right");
+    // Chance is about 0.42 (half the states have two items, half three).
+    assert!(right >= 170, "{right}/200");
+}
