@@ -156,19 +156,20 @@ impl fmt::Display for Behaviour {
     }
 }
 
-/// The `num_attributes` attributes.
-fn attributes(num_attributes: usize) -> impl Iterator<Item = Attribute> {
-    (0..num_attributes).map(|a| Attribute(u8::try_from(a).expect("at most 256 attributes")))
+/// The attributes of `num_attributes` other than the item's own: every change of an item.
+pub fn other_attributes(num_attributes: usize) -> impl Fn(Item) -> Vec<Attribute> + Copy {
+    move |item| {
+        (0..num_attributes)
+            .map(|a| Attribute(u8::try_from(a).expect("at most 256 attributes")))
+            .filter(|&to| to != item.attribute)
+            .collect()
+    }
 }
 
 /// Every single-item behaviour of `state`: each distinct item paired with each of the
 /// `num_attributes` attributes other than its own (N × (m − 1) behaviours), in canonical order.
 pub fn single_item_behaviours(state: &AbstractState, num_attributes: usize) -> Vec<Behaviour> {
-    single_item_behaviours_with(state, |item| {
-        attributes(num_attributes)
-            .filter(|&to| to != item.attribute)
-            .collect()
-    })
+    single_item_behaviours_with(state, other_attributes(num_attributes))
 }
 
 /// The single-item behaviours of `state` whose new attributes `moves(item)` lists for each
@@ -195,11 +196,7 @@ pub fn single_item_behaviours_with(
 /// A single-item change is the two-item behaviour that changes one item and keeps another,
 /// so this set is complete on its own: its success test sees what happened to both items.
 pub fn two_item_behaviours(state: &AbstractState, num_attributes: usize) -> Vec<Behaviour> {
-    two_item_behaviours_with(state, |item| {
-        attributes(num_attributes)
-            .filter(|&to| to != item.attribute)
-            .collect()
-    })
+    two_item_behaviours_with(state, other_attributes(num_attributes))
 }
 
 /// The two-item behaviours of `state` where each item of a pair either keeps its attribute

@@ -45,8 +45,8 @@ mod stats;
 
 pub use abmdp::{AbMdp, AbMdpError, AbstractStep, DEFAULT_K};
 pub use behaviour::{
-    Behaviour, Change, single_item_behaviours, single_item_behaviours_with, two_item_behaviours,
-    two_item_behaviours_with,
+    Behaviour, Change, other_attributes, single_item_behaviours, single_item_behaviours_with,
+    two_item_behaviours, two_item_behaviours_with,
 };
 pub use embedding::{
     EmbeddingError, GloveEmbedder, GloveVectors, HashedTextEmbedder, IdentityEmbedder,

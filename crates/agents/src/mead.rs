@@ -56,6 +56,20 @@ pub struct EvalEpisode {
     pub unplanned_steps: u32,
 }
 
+impl EvalEpisode {
+    /// An episode from `seed` that has not started: no reward, no steps.
+    pub fn new(seed: u64) -> Self {
+        Self {
+            seed,
+            success: false,
+            ret: 0.0,
+            frames: 0,
+            abstract_steps: 0,
+            unplanned_steps: 0,
+        }
+    }
+}
+
 /// What one round (collect, fit, evaluate) produced.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RoundReport {
@@ -408,14 +422,7 @@ where
     fn eval_episode(&mut self, seed: u64) -> Result<EvalEpisode, AgentError> {
         let mut state = self.eval.reset(seed)?.clone();
         self.memory.clear();
-        let mut ep = EvalEpisode {
-            seed,
-            success: false,
-            ret: 0.0,
-            frames: 0,
-            abstract_steps: 0,
-            unplanned_steps: 0,
-        };
+        let mut ep = EvalEpisode::new(seed);
         loop {
             let b = self.plan_step(&state, &mut ep.unplanned_steps)?;
             let out = self.eval.step(&b)?;

@@ -359,14 +359,7 @@ where
         self.eval
             .reset(seed, &mut obs, &mut mask)
             .map_err(AbMdpError::from)?;
-        let mut ep = EvalEpisode {
-            seed,
-            success: false,
-            ret: 0.0,
-            frames: 0,
-            abstract_steps: 0,
-            unplanned_steps: 0,
-        };
+        let mut ep = EvalEpisode::new(seed);
         loop {
             let action = if self.config.eval_greedy {
                 self.ppo.greedy_actions(&obs, &mask)?[0]

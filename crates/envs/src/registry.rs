@@ -234,7 +234,8 @@ mod tests {
     #[test]
     fn every_task_is_registered_by_slug() {
         let ids: Vec<String> = tasks().into_iter().map(|t| t.id).collect();
-        assert_eq!(ids.len(), 19);
+        assert_eq!(ids.len(), 20);
+        assert!(ids.contains(&"crafting/stairs-and-door".to_owned()));
         assert!(ids.contains(&"minihack-real/freeze-wand".to_owned()));
         assert!(ids.contains(&"minihack/freeze-wand".to_owned()));
         assert_eq!(

@@ -4,8 +4,8 @@
 //! `cargo run --release -p mead-experiments --example trace_crafting -- <config.toml> <seed> <rounds> [episodes] [--set k=v ...]`
 
 use mead_abstraction::{AbstractState, Behaviour, Identity, ObjectMap, rng::component_rng};
-use mead_agents::{AttentionLearner, MeadAgent};
-use mead_experiments::{ExperimentConfig, attention_config, identity_embedder, mead_config};
+use mead_agents::MeadAgent;
+use mead_experiments::{ExperimentConfig, mead_config};
 use rand_chacha::rand_core::Rng as _;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -27,12 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let eval = spec.make_crafting_abmdp(seeds.next_u64(), config.agent.k, items)?;
     let map = explore.map().clone();
     let names: Vec<&str> = map.attributes().to_vec();
-    let learner = AttentionLearner::with_embedder(
-        attention_config(&config.model),
-        names.len(),
-        seed,
-        identity_embedder(&config.model),
-    )?;
+    let learner = mead_experiments::learner(&config, names.len(), seed)?;
     let mut agent = MeadAgent::new(
         explore,
         eval,

@@ -42,8 +42,8 @@ use std::sync::Arc;
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
 use mead_abstraction::{
-    AbstractState, Attribute, Behaviour, Behaviours, Change, Item, single_item_behaviours_with,
-    two_item_behaviours_with,
+    AbstractState, Attribute, Behaviour, Behaviours, Change, Item, other_attributes,
+    single_item_behaviours_with, two_item_behaviours_with,
 };
 
 use super::env::NUM_ACTIONS;
@@ -312,14 +312,6 @@ fn open_door(obs: &CraftingObs, paths: &Paths) -> Option<Action> {
     }
 }
 
-/// The presence changes a behaviour may ask for: any other attribute.
-fn other_presence(item: Item) -> Vec<Attribute> {
-    (0..attr::NAMES.len() as u8)
-        .map(Attribute)
-        .filter(|&a| a != item.attribute)
-        .collect()
-}
-
 /// The count changes a behaviour may ask for: one more or one fewer.
 fn plus_minus_one(item: Item) -> Vec<Attribute> {
     let a = item.attribute.0;
@@ -336,7 +328,7 @@ fn plus_minus_one(item: Item) -> Vec<Attribute> {
 impl Behaviours<CraftingObs> for CraftingBehaviours {
     fn candidates(&self, state: &AbstractState) -> Vec<Behaviour> {
         let moves = |item: Item| match self.kind {
-            AttributeKind::Presence => other_presence(item),
+            AttributeKind::Presence => other_attributes(attr::NAMES.len())(item),
             AttributeKind::Count => plus_minus_one(item),
         };
         let mut out = single_item_behaviours_with(state, moves);
