@@ -4,9 +4,7 @@
 
 use std::path::Path;
 
-use mead_experiments::{
-    Existing, ExperimentConfig, METRICS_FILE, MetricsLine, RunOptions, run_experiment,
-};
+use mead_experiments::{Existing, ExperimentConfig, RunOptions, read_curve, run_experiment};
 
 fn final_success(config: &str, seed: u64) -> f64 {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -22,16 +20,10 @@ fn final_success(config: &str, seed: u64) -> f64 {
         progress: false,
     };
     run_experiment(&config, &options).expect("the run finishes");
-    let metrics = out
-        .join(&config.name)
-        .join(seed.to_string())
-        .join(METRICS_FILE);
-    let text = std::fs::read_to_string(metrics).expect("metrics.jsonl");
-    let last: MetricsLine =
-        serde_json::from_str(text.lines().last().expect("a round")).expect("a metrics line");
+    let curve = read_curve(&out.join(&config.name).join(seed.to_string())).expect("metrics");
     let _ = std::fs::remove_dir_all(&out);
     assert_eq!(config.agent.eval_episodes, 100);
-    last.eval_success
+    curve.last().expect("a round").1
 }
 
 #[test]

@@ -204,18 +204,47 @@ pub fn two_item_behaviours(state: &AbstractState, num_attributes: usize) -> Vec<
 /// of one item form a pair too.
 pub fn two_item_behaviours_with(
     state: &AbstractState,
+    moves: impl FnMut(Item) -> Vec<Attribute>,
+) -> Vec<Behaviour> {
+    let mut out = Vec::new();
+    push_pairs(state, moves, true, &mut out);
+    out
+}
+
+/// Every single change of `state` (as [`single_item_behaviours_with`]) and every pair of
+/// changes of two items (no keeps), in canonical order: the behaviour set whose success
+/// test is [`Behaviour::happened_exactly`], where a change with a keep would just repeat
+/// the single change.
+pub fn up_to_two_changes_with(
+    state: &AbstractState,
     mut moves: impl FnMut(Item) -> Vec<Attribute>,
 ) -> Vec<Behaviour> {
+    let mut out = single_item_behaviours_with(state, &mut moves);
+    push_pairs(state, moves, false, &mut out);
+    out
+}
+
+/// Appends the pairs of changes of two item slots of `state`, each item keeping its
+/// attribute (when `keeps`) or taking one of `moves(item)`, at least one changing.
+fn push_pairs(
+    state: &AbstractState,
+    mut moves: impl FnMut(Item) -> Vec<Attribute>,
+    keeps: bool,
+    out: &mut Vec<Behaviour>,
+) {
     let items = state.items();
     let options: Vec<Vec<Attribute>> = items
         .iter()
         .map(|&item| {
-            let mut to = vec![item.attribute];
+            let mut to = if keeps {
+                vec![item.attribute]
+            } else {
+                Vec::new()
+            };
             to.extend(moves(item).into_iter().filter(|&a| a != item.attribute));
             to
         })
         .collect();
-    let mut out = Vec::new();
     for i in 0..items.len() {
         // A slot holding the same item as the slot before it adds no new pairs of its own,
         // except the pair of those two copies.
@@ -229,20 +258,15 @@ pub fn two_item_behaviours_with(
             for &a in &options[i] {
                 for &b in &options[j] {
                     let (x, y) = (Change::new(items[i], a), Change::new(items[j], b));
-                    if x.is_keep() && y.is_keep() {
-                        continue;
-                    }
-                    let behaviour = Behaviour::pair(x, y);
                     // Two copies of one item: {a, b} and {b, a} are the same behaviour.
-                    if items[i] == items[j] && a > b {
+                    if (x.is_keep() && y.is_keep()) || (items[i] == items[j] && a > b) {
                         continue;
                     }
-                    out.push(behaviour);
+                    out.push(Behaviour::pair(x, y));
                 }
             }
         }
     }
-    out
 }
 
 #[cfg(test)]

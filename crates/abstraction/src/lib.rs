@@ -46,7 +46,7 @@ mod stats;
 pub use abmdp::{AbMdp, AbMdpError, AbstractStep, DEFAULT_K};
 pub use behaviour::{
     Behaviour, Change, other_attributes, single_item_behaviours, single_item_behaviours_with,
-    two_item_behaviours, two_item_behaviours_with,
+    two_item_behaviours, two_item_behaviours_with, up_to_two_changes_with,
 };
 pub use embedding::{
     EmbeddingError, GloveEmbedder, GloveVectors, HashedTextEmbedder, IdentityEmbedder,

@@ -8,21 +8,20 @@
 use mead_abstraction::{ObjectMap, rng::component_rng};
 use mead_agents::AttentionLearner;
 use mead_agents::MeadAgent;
-use mead_experiments::{ExperimentConfig, attention_config, identity_embedder, mead_config};
+use mead_experiments::{attention_config, identity_embedder, mead_config};
 use rand_chacha::rand_core::Rng as _;
 
+mod common;
+
+use common::TraceArgs;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().collect();
-    let sets: Vec<String> = args
-        .iter()
-        .skip(5)
-        .filter(|a| a.contains('='))
-        .cloned()
-        .collect();
-    let config = ExperimentConfig::load(args[1].as_ref(), &sets)?;
-    let seed: u64 = args[2].parse()?;
-    let rounds: u32 = args[3].parse()?;
-    let episodes: usize = args.get(4).map_or(Ok(3), |a| a.parse())?;
+    let TraceArgs {
+        config,
+        seed,
+        rounds,
+        episodes,
+    } = TraceArgs::parse()?;
     let saved = std::env::var_os("MEAD_TRACE_MODEL").map(std::path::PathBuf::from);
     let spec = mead_envs::lookup(&config.task)?;
     let mut seeds = component_rng(seed, "behaviour-seeds");

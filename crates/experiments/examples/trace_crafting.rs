@@ -5,21 +5,20 @@
 
 use mead_abstraction::{AbstractState, Behaviour, Identity, ObjectMap, rng::component_rng};
 use mead_agents::MeadAgent;
-use mead_experiments::{ExperimentConfig, mead_config};
+use mead_experiments::mead_config;
 use rand_chacha::rand_core::Rng as _;
 
+mod common;
+
+use common::TraceArgs;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().collect();
-    let sets: Vec<String> = args
-        .iter()
-        .skip(5)
-        .filter(|a| a.contains('='))
-        .cloned()
-        .collect();
-    let config = ExperimentConfig::load(args[1].as_ref(), &sets)?;
-    let seed: u64 = args[2].parse()?;
-    let rounds: u32 = args[3].parse()?;
-    let episodes: usize = args.get(4).map_or(Ok(3), |a| a.parse())?;
+    let TraceArgs {
+        config,
+        seed,
+        rounds,
+        episodes,
+    } = TraceArgs::parse()?;
     let spec = mead_envs::lookup(&config.task)?;
     let mut seeds = component_rng(seed, "behaviour-seeds");
     let items = config.env.behaviour_items;

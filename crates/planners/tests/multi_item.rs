@@ -6,7 +6,7 @@
 
 use mead_abstraction::{
     AbstractState, Attribute, Behaviour, Change, Goal, Identity, Item, SuccessModel,
-    single_item_behaviours_with, two_item_behaviours_with,
+    single_item_behaviours_with, up_to_two_changes_with,
 };
 use mead_planners::{DijkstraConfig, plan_to_goal};
 
@@ -95,13 +95,7 @@ fn single(x: &AbstractState) -> Vec<Behaviour> {
 }
 
 fn up_to_two(x: &AbstractState) -> Vec<Behaviour> {
-    let mut out = single(x);
-    out.extend(
-        two_item_behaviours_with(x, plus_minus_one)
-            .into_iter()
-            .filter(|b| b.changes().all(|c| !c.is_keep())),
-    );
-    out
+    up_to_two_changes_with(x, plus_minus_one)
 }
 
 fn goal() -> Goal {

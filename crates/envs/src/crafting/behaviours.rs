@@ -43,7 +43,7 @@ use std::sync::Arc;
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
 use mead_abstraction::{
     AbstractState, Attribute, Behaviour, Behaviours, Change, Item, other_attributes,
-    single_item_behaviours_with, two_item_behaviours_with,
+    single_item_behaviours_with, up_to_two_changes_with,
 };
 
 use super::env::NUM_ACTIONS;
@@ -331,16 +331,11 @@ impl Behaviours<CraftingObs> for CraftingBehaviours {
             AttributeKind::Presence => other_attributes(attr::NAMES.len())(item),
             AttributeKind::Count => plus_minus_one(item),
         };
-        let mut out = single_item_behaviours_with(state, moves);
         if self.two_item {
-            let pairs = two_item_behaviours_with(state, moves);
-            out.extend(
-                pairs
-                    .into_iter()
-                    .filter(|b| b.changes().all(|c| !c.is_keep())),
-            );
+            up_to_two_changes_with(state, moves)
+        } else {
+            single_item_behaviours_with(state, moves)
         }
-        out
     }
 
     fn succeeded(

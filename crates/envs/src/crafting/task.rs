@@ -94,14 +94,19 @@ impl CraftingTask {
         }
     }
 
-    /// The task's abstraction with `behaviour_items` items per behaviour (1 or 2): presence
-    /// attributes, or inventory counts for stairs-and-door.
+    /// What the task's attributes say: presence, or inventory counts for stairs-and-door.
+    pub fn attributes(self) -> AttributeKind {
+        match self {
+            CraftingTask::StairsAndDoor => AttributeKind::Count,
+            _ => AttributeKind::Presence,
+        }
+    }
+
+    /// The task's abstraction with `behaviour_items` items per behaviour (1 or 2) and its
+    /// [`attributes`](Self::attributes).
     pub fn abstraction(self, behaviour_items: u8) -> AbstractionConfig {
         AbstractionConfig {
-            attributes: match self {
-                CraftingTask::StairsAndDoor => AttributeKind::Count,
-                _ => AttributeKind::Presence,
-            },
+            attributes: self.attributes(),
             behaviour_items,
             ..AbstractionConfig::default()
         }
@@ -127,7 +132,7 @@ impl CraftingTask {
     /// either product; only the sampled goal's station exists, so only that one is reachable;
     /// for stairs-and-door, one of each).
     pub fn goal(self) -> Goal {
-        world_goal(&self.world(), self.abstraction(1).attributes)
+        world_goal(&self.world(), self.attributes())
     }
 }
 
