@@ -182,3 +182,61 @@ fn a_ppo_baseline_smoke_run_writes_its_files_and_repeats_exactly() {
     std::fs::remove_dir_all(&a).unwrap();
     std::fs::remove_dir_all(&b).unwrap();
 }
+
+#[test]
+fn a_learned_behaviours_smoke_run_writes_its_curve_and_policy_and_repeats_exactly() {
+    use mead_experiments::{
+        BEHAVIOUR_CURVE_FILE, BEHAVIOUR_CURVE_HEADER, BEHAVIOUR_KINDS_FILE, BEHAVIOUR_POLICY_DIR,
+        BEHAVIOUR_SVG_FILE,
+    };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/smoke-learned.toml");
+    let config = ExperimentConfig::load(&path, &[]).expect("the learned smoke config loads");
+    let a = out_dir("learned-a");
+    let b = out_dir("learned-b");
+    run_experiment(&config, &options(&a, Existing::Refuse)).unwrap();
+    run_seed(&config, 0, &options(&b, Existing::Refuse)).unwrap();
+    let dir = a.join("smoke-learned/0");
+    for file in [
+        BEHAVIOUR_CURVE_FILE,
+        BEHAVIOUR_KINDS_FILE,
+        BEHAVIOUR_SVG_FILE,
+        METRICS_FILE,
+        DONE_FILE,
+    ] {
+        assert!(dir.join(file).exists(), "{file} missing");
+    }
+    assert!(dir.join(BEHAVIOUR_POLICY_DIR).join(PPO_FILE).exists());
+    let curve = std::fs::read_to_string(dir.join(BEHAVIOUR_CURVE_FILE)).unwrap();
+    assert!(curve.starts_with(BEHAVIOUR_CURVE_HEADER));
+    // 8192 frames in rollouts of 2 x 64 = 128: 64 updates, each with its attempts counted.
+    let rows: Vec<Vec<f64>> = curve
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 64);
+    assert!(
+        rows.iter()
+            .all(|r| r[2] > 0.0 && (0.0..=1.0).contains(&r[4]))
+    );
+    assert_eq!(rows.last().unwrap()[1], 8192.0);
+    let kinds = std::fs::read_to_string(dir.join(BEHAVIOUR_KINDS_FILE)).unwrap();
+    assert!(kinds.contains("in_world,standing_on,"), "{kinds}");
+    for file in [BEHAVIOUR_CURVE_FILE, BEHAVIOUR_KINDS_FILE, METRICS_FILE] {
+        let (x, y) = (
+            std::fs::read_to_string(dir.join(file)).unwrap(),
+            std::fs::read_to_string(b.join("smoke-learned/0").join(file)).unwrap(),
+        );
+        assert_eq!(x, y, "{file} differs between two runs of one seed");
+    }
+    // A run killed after behaviour learning resumes with the trained policy, loaded, and
+    // replays the same rounds.
+    std::fs::remove_file(dir.join(DONE_FILE)).unwrap();
+    run_seed(&config, 0, &options(&a, Existing::Resume)).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap(),
+        std::fs::read_to_string(b.join("smoke-learned/0").join(METRICS_FILE)).unwrap()
+    );
+    std::fs::remove_dir_all(&a).unwrap();
+    std::fs::remove_dir_all(&b).unwrap();
+}

@@ -178,6 +178,22 @@ impl TaskSpec {
         k: u32,
         bridge: &NleConfig,
     ) -> Result<MiniHackAbMdp, RegistryError> {
+        let (env, map) = self.make_minihack_parts(bridge)?;
+        let task = self.minihack_task().expect("the parts were built");
+        Ok(AbMdp::new(
+            env,
+            map,
+            MiniHackBehaviours::new(task, behaviour_seed),
+            k,
+        )?)
+    }
+
+    /// A MiniHack task's low-level environment and object map, for behaviours of the
+    /// caller's choosing (learned ones, say); a real task starts its bridge with `bridge`.
+    pub fn make_minihack_parts(
+        &self,
+        bridge: &NleConfig,
+    ) -> Result<(MiniHackEnv, MiniHackMap), RegistryError> {
         let task = self
             .minihack_task()
             .ok_or_else(|| RegistryError::WrongFamily {
@@ -188,12 +204,7 @@ impl TaskSpec {
             EnvKind::MiniHackLite(_) => MiniHackEnv::Lite(Box::new(LiteEnv::new(task))),
             _ => MiniHackEnv::Real(NleEnv::new(task, bridge.clone())?),
         };
-        Ok(AbMdp::new(
-            env,
-            MiniHackMap::new(task),
-            MiniHackBehaviours::new(task, behaviour_seed),
-            k,
-        )?)
+        Ok((env, MiniHackMap::new(task)))
     }
 
     /// A crafting task as an Ab-MDP (spec §10–§11), the behaviours' random stream seeded from

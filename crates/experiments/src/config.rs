@@ -37,6 +37,97 @@ pub struct ExperimentConfig {
     pub env: EnvSection,
     /// The PPO baseline (`agent.kind = "ppo"`).
     pub ppo: PpoSection,
+    /// The behaviours' low-level policies: scripted, or learned first.
+    pub behaviours: BehavioursSection,
+}
+
+/// Where the behaviours' policies π_b come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BehaviourKind {
+    /// The hand-written policies of each environment family.
+    Scripted,
+    /// One goal-conditioned policy π(s, b), trained by PPO on the ±1 reward of the abstract
+    /// transition before MEAD starts (paper §4.4).
+    Learned,
+}
+
+/// `[behaviours]`: behaviour learning (paper App. "Learning Low Level Policies").
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BehavioursSection {
+    /// "scripted" or "learned".
+    pub kind: BehaviourKind,
+    /// Primitive steps of behaviour learning, before MEAD starts.
+    pub frames: u64,
+    /// Environment copies trained on together.
+    pub num_envs: usize,
+    /// Primitive steps per copy per rollout.
+    pub n_steps: usize,
+    /// Passes over each rollout.
+    pub n_epochs: usize,
+    /// Minibatches per pass.
+    pub n_minibatches: usize,
+    /// Adam's learning rate.
+    pub learning_rate: f64,
+    /// Entropy bonus weight.
+    pub ent_coef: f64,
+    /// Discount per primitive step within an attempt.
+    pub gamma: f64,
+    /// Normalise advantages per minibatch.
+    pub normalize_advantages: bool,
+    /// Hidden widths of the actor and critic MLPs.
+    pub hidden: Vec<usize>,
+    /// Probability that the next attempt continues with the item the last success changed.
+    pub follow_through: f64,
+    /// Radius of the glyph crop around the hero (MiniHack).
+    pub radius: u32,
+    /// Act with the most probable action (true) or a sampled one.
+    pub greedy: bool,
+}
+
+impl BehavioursSection {
+    /// The behaviour learner's PPO config.
+    pub fn ppo_config(&self) -> mead_low_level::PpoConfig {
+        mead_low_level::PpoConfig {
+            n_steps: self.n_steps,
+            n_epochs: self.n_epochs,
+            n_minibatches: self.n_minibatches,
+            learning_rate: self.learning_rate,
+            ent_coef: self.ent_coef,
+            gamma: self.gamma,
+            normalize_advantages: self.normalize_advantages,
+            hidden_sizes: self.hidden.clone(),
+            activation: mead_low_level::Activation::Relu,
+            ..mead_low_level::PpoConfig::default()
+        }
+    }
+
+    /// Checks the section; the error names the key.
+    fn validate(&self) -> Result<(), (String, String)> {
+        let key = |k: &str| format!("behaviours.{k}");
+        if self.frames == 0 {
+            return Err((key("frames"), "must be positive".into()));
+        }
+        if !(0.0..=1.0).contains(&self.follow_through) {
+            return Err((key("follow_through"), "must be in [0, 1]".into()));
+        }
+        if self.radius > 20 {
+            return Err((key("radius"), "must be at most 20".into()));
+        }
+        match self.ppo_config().validate_for(self.num_envs) {
+            Ok(()) => Ok(()),
+            Err(mead_low_level::PpoError::InvalidConfig { field, reason }) => {
+                let field = if field == "hidden_sizes" {
+                    "hidden"
+                } else {
+                    field
+                };
+                Err((key(field), reason))
+            }
+            Err(e) => Err((key("num_envs"), e.to_string())),
+        }
+    }
 }
 
 /// `[agent]`.
@@ -524,6 +615,23 @@ impl ExperimentConfig {
         if let Err((key, why)) = self.ppo.validate() {
             return bad(&key, &why);
         }
+        if let Err((key, why)) = self.behaviours.validate() {
+            return bad(&key, &why);
+        }
+        if self.behaviours.kind == BehaviourKind::Learned {
+            if !self.task.starts_with("minihack/") {
+                return bad(
+                    "behaviours.kind",
+                    "is \"learned\", but behaviours are learned for the MiniHack-lite tasks (minihack/...) only",
+                );
+            }
+            if self.agent.kind != AgentKind::Mead {
+                return bad(
+                    "behaviours.kind",
+                    "is \"learned\", but only MEAD (agent.kind = \"mead\") runs on learned behaviours",
+                );
+            }
+        }
         Ok(())
     }
 
@@ -608,6 +716,11 @@ mod tests {
             ("ppo.heads=3", "`ppo.heads`"),
             ("ppo.n_minibatches=7", "`ppo.n_minibatches`"),
             ("ppo.max_items=0", "`ppo.max_items`"),
+            ("behaviours.kind=\"random\"", "behaviours"),
+            ("behaviours.frames=0", "`behaviours.frames`"),
+            ("behaviours.follow_through=2", "`behaviours.follow_through`"),
+            ("behaviours.n_minibatches=7", "`behaviours.n_minibatches`"),
+            ("behaviours.hidden=[0]", "`behaviours.hidden`"),
         ];
         for (set, key) in cases {
             let err = load(MINIMAL, &[set]).unwrap_err().to_string();
@@ -617,6 +730,23 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("`name`"), "{err}");
+    }
+
+    #[test]
+    fn learned_behaviours_are_refused_where_they_are_not_built() {
+        assert!(load(MINIMAL, &["behaviours.kind=learned"]).is_ok());
+        let crafting = "name = \"c\"\ntask = \"crafting/2-steps\"\n";
+        let err = load(crafting, &["behaviours.kind=learned"])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("`behaviours.kind`") && err.contains("MiniHack-lite"),
+            "{err}"
+        );
+        let err = load(MINIMAL, &["behaviours.kind=learned", "agent.kind=ppo"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("only MEAD"), "{err}");
     }
 
     #[test]

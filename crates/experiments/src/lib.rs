@@ -21,6 +21,7 @@
 //! # Ok::<(), mead_experiments::ExperimentError>(())
 //! ```
 
+mod behaviours;
 mod config;
 mod error;
 mod folder;
@@ -31,10 +32,14 @@ mod plot;
 mod report;
 mod run;
 
+pub use behaviours::{
+    BEHAVIOUR_CURVE_FILE, BEHAVIOUR_CURVE_HEADER, BEHAVIOUR_KINDS_FILE, BEHAVIOUR_POLICY_DIR,
+    BEHAVIOUR_SVG_FILE, behaviour_policy, minihack_policy_input,
+};
 pub use config::{
-    AgentKind, AgentSection, CountSection, DEFAULTS, DijkstraSection, ExperimentConfig,
-    ExplorerChoice, IdentityChoice, MctsSection, ModelKind, ModelSection, OutputSection,
-    PpoSection,
+    AgentKind, AgentSection, BehaviourKind, BehavioursSection, CountSection, DEFAULTS,
+    DijkstraSection, ExperimentConfig, ExplorerChoice, IdentityChoice, MctsSection, ModelKind,
+    ModelSection, OutputSection, PpoSection,
 };
 pub use error::ExperimentError;
 pub use folder::{

@@ -2,6 +2,7 @@
 //! curve.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use mead_abstraction::rng::component_rng;
@@ -10,11 +11,13 @@ use mead_agents::{
     AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig, PpoAgent,
     PpoAgentConfig, RoundAgent, RoundMetrics,
 };
+use mead_low_level::LearnedBehaviours;
 use mead_planners::{DijkstraConfig, MctsConfig, extract_world_graph};
 use rand_chacha::rand_core::Rng as _;
 
 use crate::ExperimentError;
-use crate::config::{AgentKind, ExperimentConfig, ExplorerChoice, ModelKind};
+use crate::behaviours::{behaviour_policy, minihack_policy_input};
+use crate::config::{AgentKind, BehaviourKind, ExperimentConfig, ExplorerChoice, ModelKind};
 use crate::folder::{Existing, GRAPH_FILE, METRICS_FILE, RunFolder};
 use crate::plot::{Curve, learning_curve_svg};
 
@@ -115,16 +118,51 @@ pub fn run_seed(
     }
     let mut seeds = component_rng(seed, "behaviour-seeds");
     let (s1, s2) = (seeds.next_u64(), seeds.next_u64());
+    let open = || {
+        RunFolder::open(
+            &seed_dir(config, seed, opts),
+            &config.to_toml(),
+            opts.existing,
+        )
+    };
     if spec.crafting_task().is_some() {
         let items = config.env.behaviour_items;
         let explore = spec.make_crafting_abmdp(s1, k, items).map_err(built)?;
         let eval = spec.make_crafting_abmdp(s2, k, items).map_err(built)?;
-        return run_agent(config, seed, opts, explore, eval, &spec.goal);
+        return run_agent(config, seed, opts, open()?, explore, eval, &spec.goal);
     }
     let bridge = config.env.bridge();
+    if config.behaviours.kind == BehaviourKind::Learned {
+        let task = spec
+            .minihack_task()
+            .expect("validated: a MiniHack-lite task");
+        let folder = open()?;
+        let policy = behaviour_policy(config, task, seed, &folder, opts.progress)?;
+        let input = Arc::new(minihack_policy_input(config, task));
+        let make = |behaviour_seed: u64| -> Result<_, ExperimentError> {
+            let (env, map) = spec.make_minihack_parts(&bridge).map_err(built)?;
+            let behaviours = LearnedBehaviours::new::<mead_envs::minihack::NleObs>(
+                policy.clone(),
+                input.clone(),
+                task.actions().len(),
+                map.attributes().len(),
+                config.behaviours.greedy,
+                behaviour_seed,
+            )
+            .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+            AbMdp::new(env, map, behaviours, k).map_err(|e| ExperimentError::Agent(e.to_string()))
+        };
+        let (explore, eval) = (make(s1)?, make(s2)?);
+        return run_agent(config, seed, opts, folder, explore, eval, &spec.goal);
+    }
     let explore = spec.make_abmdp_with(s1, k, &bridge).map_err(built)?;
     let eval = spec.make_abmdp_with(s2, k, &bridge).map_err(built)?;
-    run_agent(config, seed, opts, explore, eval, &spec.goal)
+    run_agent(config, seed, opts, open()?, explore, eval, &spec.goal)
+}
+
+/// The run folder of one seed: `<out>/<name>/<seed>`.
+fn seed_dir(config: &ExperimentConfig, seed: u64, opts: &RunOptions) -> PathBuf {
+    opts.out.join(&config.name).join(seed.to_string())
 }
 
 /// Runs MEAD on two Ab-MDPs of one task (exploration, evaluation) into the seed's run folder.
@@ -132,6 +170,7 @@ fn run_agent<E, M, B>(
     config: &ExperimentConfig,
     seed: u64,
     opts: &RunOptions,
+    mut folder: RunFolder,
     explore: AbMdp<E, M, B>,
     eval: AbMdp<E, M, B>,
     goal: &Goal,
@@ -141,8 +180,6 @@ where
     M: ObjectMap<E::Obs>,
     B: Behaviours<E::Obs>,
 {
-    let dir = opts.out.join(&config.name).join(seed.to_string());
-    let mut folder = RunFolder::open(&dir, &config.to_toml(), opts.existing)?;
     let num_attributes = explore.map().attributes().len();
     let learner = learner(config, num_attributes, seed)?;
     let mut agent = MeadAgent::new(
@@ -191,8 +228,11 @@ where
     M: ObjectMap<E::Obs>,
     B: Behaviours<E::Obs>,
 {
-    let dir = opts.out.join(&config.name).join(seed.to_string());
-    let mut folder = RunFolder::open(&dir, &config.to_toml(), opts.existing)?;
+    let mut folder = RunFolder::open(
+        &seed_dir(config, seed, opts),
+        &config.to_toml(),
+        opts.existing,
+    )?;
     let p = &config.ppo;
     let agent_config = PpoAgentConfig {
         total_frames: config.agent.total_frames,

@@ -17,6 +17,13 @@
 //! copies of a single [`LearningEnv`], each seeded from its own ChaCha stream of the run seed.
 //! The [`probes`] are the standard PPO debugging environments, one per part of the learner.
 //!
+//! Behaviour learning (paper §4.4): [`BehaviourLearningEnv`] turns a low-level environment
+//! and its object map into a [`LearningEnv`] whose episodes are attempts of one proposed
+//! behaviour b, rewarded +1 when the abstract transition succeeds and −1 when it fails; the
+//! observation is a [`PolicyInput`](mead_abstraction::PolicyInput) encoding of (s, b). The
+//! trained policy acts as [`LearnedBehaviours`], which implements
+//! [`Behaviours`](mead_abstraction::Behaviours), so an Ab-MDP (and MEAD) runs on it.
+//!
 //! ```
 //! use mead_low_level::probes::ActionReward;
 //! use mead_low_level::{Ppo, PpoConfig, SyncVecEnv};
@@ -35,6 +42,7 @@
 //! # Ok::<(), mead_low_level::PpoError>(())
 //! ```
 
+mod behaviour_learning;
 mod checkpoint;
 mod clip;
 mod config;
@@ -52,6 +60,9 @@ mod sync_vec_env;
 mod update;
 mod vec_env;
 
+pub use behaviour_learning::{
+    AttemptTally, BehaviourLearningEnv, FAILURE_REWARD, LearnedBehaviours, SUCCESS_REWARD,
+};
 pub use checkpoint::{PPO_FILE, PPO_WEIGHTS_FILE};
 pub use config::{Activation, Network, PpoConfig, SetAttentionConfig};
 pub use error::PpoError;

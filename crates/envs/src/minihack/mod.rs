@@ -13,6 +13,7 @@ pub mod map;
 pub mod nle;
 pub mod obs;
 pub mod parity;
+pub mod policy_input;
 pub mod rollout;
 pub mod task;
 
@@ -21,4 +22,5 @@ pub use env::MiniHackEnv;
 pub use lite::LiteEnv;
 pub use map::MiniHackMap;
 pub use obs::{EndStatus, NleInfo, NleObs};
+pub use policy_input::MiniHackPolicyInput;
 pub use task::{Command, Dir, RewardEvent, Room, Task};

@@ -1,0 +1,319 @@
+//! Behaviour learning (paper §4.4, App. "Learning Low Level Policies"): one goal-conditioned
+//! policy π(s, b) trained by PPO on the reward of the abstract transition, and the behaviour
+//! set that acts with it.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use mead_abstraction::rng::{ComponentRng, below, component_rng, unit};
+use mead_abstraction::{
+    AbstractState, Attribute, Behaviour, Behaviours, Env, EnvError, ObjectMap, PolicyInput,
+    single_item_behaviours,
+};
+
+use crate::{LearningEnv, Outcome, Ppo, PpoError};
+
+/// The reward of an attempt whose abstract transition succeeded.
+pub const SUCCESS_REWARD: f32 = 1.0;
+/// The reward of an attempt whose abstract transition failed.
+pub const FAILURE_REWARD: f32 = -1.0;
+
+/// Attempts and successes of behaviours, per (attribute, new attribute) kind.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct AttemptTally {
+    /// `(from, to) → (attempts, successes)`, in attribute order.
+    pub kinds: BTreeMap<(Attribute, Attribute), (u64, u64)>,
+}
+
+impl AttemptTally {
+    /// Counts one attempt of `behaviour`.
+    pub fn record(&mut self, behaviour: &Behaviour, success: bool) {
+        let entry = self
+            .kinds
+            .entry((behaviour.item.attribute, behaviour.to))
+            .or_default();
+        entry.0 += 1;
+        entry.1 += u64::from(success);
+    }
+
+    /// Adds `other`'s counts to these.
+    pub fn add(&mut self, other: &AttemptTally) {
+        for (kind, (n, s)) in &other.kinds {
+            let entry = self.kinds.entry(*kind).or_default();
+            entry.0 += n;
+            entry.1 += s;
+        }
+    }
+
+    /// The counts gained since `earlier` (a tally this one grew from).
+    pub fn since(&self, earlier: &AttemptTally) -> AttemptTally {
+        let kinds = self
+            .kinds
+            .iter()
+            .map(|(kind, &(n, s))| {
+                let (n0, s0) = earlier.kinds.get(kind).copied().unwrap_or_default();
+                (*kind, (n - n0, s - s0))
+            })
+            .filter(|(_, (n, _))| *n > 0)
+            .collect();
+        AttemptTally { kinds }
+    }
+
+    /// All attempts and all successes.
+    pub fn total(&self) -> (u64, u64) {
+        self.kinds
+            .values()
+            .fold((0, 0), |(n, s), &(a, b)| (n + a, s + b))
+    }
+}
+
+/// The environment a behaviour policy learns in: a low-level environment seen through an
+/// object map, where each policy episode is one **attempt** of one behaviour.
+///
+/// [`reset`](LearningEnv::reset) proposes a behaviour b uniformly among the single-item
+/// candidates of the current abstract state X (the paper's 𝓑: every distinct item with every
+/// other attribute), or, after a success and with the
+/// [follow-through](Self::with_follow_through) probability, among the candidates of the item
+/// that success changed. [`step`](LearningEnv::step) takes the policy's primitive action; once an
+/// abstract transition happens (X changed, or `k` steps passed unchanged, or the low-level
+/// episode ended: the max-k Ab-MDP's rule), the attempt ends, terminated, with reward
+/// [`SUCCESS_REWARD`] if the new state holds b's item with its new attribute and
+/// [`FAILURE_REWARD`] otherwise; every other step pays 0.
+///
+/// The low-level episode runs on across attempts: a reset starts a new low-level episode
+/// (from its seed) only once the last one ended, so later attempts start from the states that
+/// earlier ones reached (the wand picked up, the hero levitating). Each reset's seed also
+/// draws its proposal, so a run is deterministic.
+///
+/// Observations are [`PolicyInput::encode`] of the low-level observation and b; every action
+/// is legal.
+pub struct BehaviourLearningEnv<E, M, P> {
+    env: E,
+    map: M,
+    input: Arc<P>,
+    k: u32,
+    num_attributes: usize,
+    follow_through: f64,
+    live: bool,
+    behaviour: Option<Behaviour>,
+    before: AbstractState,
+    unchanged: u32,
+    /// The item the last attempt changed successfully, as it is now.
+    changed: Option<mead_abstraction::Item>,
+    tally: AttemptTally,
+}
+
+impl<E, M, P> BehaviourLearningEnv<E, M, P>
+where
+    E: Env,
+    M: ObjectMap<E::Obs>,
+    P: PolicyInput<E::Obs>,
+{
+    /// Learns in `env` through `map`; `input` encodes the policy's observations and `k` is the
+    /// max-k Ab-MDP's unchanged-steps limit.
+    ///
+    /// # Panics
+    ///
+    /// If `k` is 0 (an abstract transition needs a primitive step).
+    pub fn new(env: E, map: M, input: Arc<P>, k: u32) -> Self {
+        assert!(k > 0, "k must be at least 1");
+        let num_attributes = map.attributes().len();
+        Self {
+            env,
+            map,
+            input,
+            k,
+            num_attributes,
+            follow_through: 0.0,
+            live: false,
+            behaviour: None,
+            before: AbstractState::default(),
+            unchanged: 0,
+            changed: None,
+            tally: AttemptTally::default(),
+        }
+    }
+
+    /// With probability `p`, a reset after a successful attempt proposes a behaviour of the
+    /// item that attempt changed (uniformly among its candidates), as a plan would go on with
+    /// it; otherwise, and always with the default `p = 0`, the proposal is uniform over every
+    /// candidate. `p` is clamped to [0, 1].
+    pub fn with_follow_through(mut self, p: f64) -> Self {
+        self.follow_through = p.clamp(0.0, 1.0);
+        self
+    }
+
+    /// Every attempt finished so far, by kind.
+    pub fn tally(&self) -> &AttemptTally {
+        &self.tally
+    }
+
+    /// The behaviour being attempted (`None` before the first reset).
+    pub fn behaviour(&self) -> Option<&Behaviour> {
+        self.behaviour.as_ref()
+    }
+
+    fn write_obs(&self, obs: &mut [f32], mask: &mut [bool]) {
+        let b = self.behaviour.as_ref().expect("an attempt is running");
+        self.input.encode(self.env.observation(), b, obs);
+        mask.fill(true);
+    }
+}
+
+impl<E, M, P> LearningEnv for BehaviourLearningEnv<E, M, P>
+where
+    E: Env,
+    M: ObjectMap<E::Obs>,
+    P: PolicyInput<E::Obs>,
+{
+    fn obs_dim(&self) -> usize {
+        self.input.dim()
+    }
+
+    fn num_actions(&self) -> usize {
+        self.env.num_actions()
+    }
+
+    fn reset(&mut self, seed: u64, obs: &mut [f32], mask: &mut [bool]) -> Result<(), EnvError> {
+        if !self.live {
+            let (first, _) = self.env.reset(seed)?;
+            self.map.reset(first);
+            self.live = true;
+        }
+        let state = self.map.state();
+        let mut candidates = single_item_behaviours(state, self.num_attributes);
+        let mut rng: ComponentRng = component_rng(seed, "low-level/behaviour-proposal");
+        if let Some(item) = self.changed.take()
+            && unit(&mut rng) < self.follow_through
+        {
+            let own: Vec<Behaviour> = candidates
+                .iter()
+                .filter(|b| b.item == item)
+                .copied()
+                .collect();
+            if !own.is_empty() {
+                candidates = own;
+            }
+        }
+        let pick = below(&mut rng, candidates.len() as u32) as usize;
+        self.behaviour = Some(candidates[pick]);
+        self.before = state.clone();
+        self.unchanged = 0;
+        self.write_obs(obs, mask);
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        action: usize,
+        obs: &mut [f32],
+        mask: &mut [bool],
+    ) -> Result<Outcome, EnvError> {
+        let behaviour = self.behaviour.ok_or(EnvError::NotReset)?;
+        let step = self.env.step(action)?;
+        let done = step.done();
+        let changed = *self.map.update(action, step.obs, done) != self.before;
+        if !changed {
+            self.unchanged += 1;
+        }
+        self.write_obs(obs, mask);
+        if !(done || changed || self.unchanged >= self.k) {
+            return Ok(Outcome::default());
+        }
+        if done {
+            self.live = false;
+        }
+        let success = behaviour.succeeded(&self.before, self.map.state());
+        self.changed = (success && !done)
+            .then(|| mead_abstraction::Item::new(behaviour.item.identity, behaviour.to));
+        self.tally.record(&behaviour, success);
+        Ok(Outcome {
+            reward: if success {
+                SUCCESS_REWARD
+            } else {
+                FAILURE_REWARD
+            },
+            terminated: true,
+            truncated: false,
+        })
+    }
+}
+
+/// Behaviours whose policies are one learned π(s, b) (paper §4.4): they implement
+/// [`Behaviours`], so an Ab-MDP, and MEAD on it, runs on them as on scripted ones.
+///
+/// The candidates are the paper's single-item set. [`act`](Behaviours::act) encodes the
+/// observation and the behaviour with the [`PolicyInput`] and takes the policy's most
+/// probable action (`greedy`), or samples one from its own ChaCha stream.
+pub struct LearnedBehaviours<P> {
+    policy: Arc<Ppo>,
+    input: Arc<P>,
+    num_attributes: usize,
+    greedy: bool,
+    rng: ComponentRng,
+    obs: Vec<f32>,
+    mask: Vec<bool>,
+}
+
+impl<P> LearnedBehaviours<P> {
+    /// Behaviours acting with `policy` on `input`'s encoding; `num_attributes` sizes the
+    /// candidate set, `greedy` picks the most probable action (else one is sampled with a
+    /// stream seeded from `seed`). The policy's shape must match the input and `num_actions`.
+    pub fn new<O>(
+        policy: Arc<Ppo>,
+        input: Arc<P>,
+        num_actions: usize,
+        num_attributes: usize,
+        greedy: bool,
+        seed: u64,
+    ) -> Result<Self, PpoError>
+    where
+        P: PolicyInput<O>,
+    {
+        if policy.obs_dim() != input.dim() {
+            return Err(PpoError::ShapeMismatch {
+                what: "obs_dim",
+                expected: policy.obs_dim(),
+                found: input.dim(),
+            });
+        }
+        if policy.num_actions() != num_actions {
+            return Err(PpoError::ShapeMismatch {
+                what: "num_actions",
+                expected: policy.num_actions(),
+                found: num_actions,
+            });
+        }
+        Ok(Self {
+            obs: vec![0.0; input.dim()],
+            mask: vec![true; num_actions],
+            policy,
+            input,
+            num_attributes,
+            greedy,
+            rng: component_rng(seed, "low-level/learned-behaviours"),
+        })
+    }
+
+    /// The policy.
+    pub fn policy(&self) -> &Ppo {
+        &self.policy
+    }
+}
+
+impl<O, P: PolicyInput<O>> Behaviours<O> for LearnedBehaviours<P> {
+    fn candidates(&self, state: &AbstractState) -> Vec<Behaviour> {
+        single_item_behaviours(state, self.num_attributes)
+    }
+
+    fn act(&mut self, behaviour: &Behaviour, _state: &AbstractState, obs: &O) -> usize {
+        self.input.encode(obs, behaviour, &mut self.obs);
+        let actions = if self.greedy {
+            self.policy.greedy_actions(&self.obs, &self.mask)
+        } else {
+            self.policy
+                .sample_actions(&self.obs, &self.mask, &mut self.rng)
+        };
+        actions.expect("the shapes were checked at construction")[0]
+    }
+}
