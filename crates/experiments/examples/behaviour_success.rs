@@ -1,0 +1,77 @@
+//! Success of a MiniHack task's behaviours, scripted or learned, per (attribute → new
+//! attribute, item kind), under uniformly random proposals of the candidates.
+//!
+//! `cargo run --release -p mead-experiments --example behaviour_success -- <task> <scripted | policy-dir> [greedy|sample] [episodes]`
+//! e.g. `... -- levitate-potion runs/levitate-potion-learned/0/behaviour_policy sample 300`
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use mead_abstraction::rng::{below, component_rng};
+use mead_abstraction::{AbMdp, Behaviours, ObjectMap};
+use mead_envs::minihack::{
+    LiteEnv, MiniHackBehaviours, MiniHackEnv, MiniHackMap, MiniHackPolicyInput, NleObs, Task,
+    glyphs,
+};
+use mead_low_level::{LearnedBehaviours, Ppo};
+
+type Table = BTreeMap<(String, String, String), (u32, u32)>;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage =
+        "usage: behaviour_success <task> <scripted | policy-dir> [greedy|sample] [episodes]";
+    let task = args.first().and_then(|t| Task::from_name(t)).ok_or(usage)?;
+    let source = args.get(1).ok_or(usage)?;
+    let greedy = args.get(2).is_none_or(|m| m == "greedy");
+    let episodes: u64 = args.get(3).map_or(Ok(300), |e| e.parse())?;
+    let env = || MiniHackEnv::Lite(Box::new(LiteEnv::new(task)));
+    let table = if source == "scripted" {
+        let b = MiniHackBehaviours::new(task, 1);
+        tally(AbMdp::new(env(), MiniHackMap::new(task), b, 8)?, episodes)
+    } else {
+        let policy = Arc::new(Ppo::load(source, 1)?);
+        let input = Arc::new(MiniHackPolicyInput::new(task));
+        let b =
+            LearnedBehaviours::new::<NleObs>(policy, input, task.actions().len(), 6, greedy, 1)?;
+        tally(AbMdp::new(env(), MiniHackMap::new(task), b, 8)?, episodes)
+    };
+    println!("attribute -> new attribute, item: success (attempts)");
+    for ((from, to, item), (n, s)) in &table {
+        if *s > 0 {
+            println!(
+                "{from} -> {to}, {item}: {:.3} ({n})",
+                f64::from(*s) / f64::from(*n)
+            );
+        }
+    }
+    Ok(())
+}
+
+fn tally<B: Behaviours<NleObs>>(
+    mut abmdp: AbMdp<MiniHackEnv, MiniHackMap, B>,
+    episodes: u64,
+) -> Table {
+    let mut rng = component_rng(3, "behaviour-success");
+    let mut table = Table::new();
+    let names = abmdp.map().attributes().to_vec();
+    for episode in 0..episodes {
+        abmdp.reset(episode).expect("the lite port resets");
+        while !abmdp.is_done() {
+            let candidates = abmdp.candidates();
+            let b = candidates[below(&mut rng, candidates.len() as u32) as usize];
+            let step = abmdp.step(&b).expect("a candidate applies");
+            let item = glyphs::describe(b.item.identity.0 as i16);
+            let kind = item.rsplit(' ').next().unwrap_or("?").to_owned();
+            let key = (
+                names[b.item.attribute.0 as usize].to_owned(),
+                names[b.to.0 as usize].to_owned(),
+                kind,
+            );
+            let entry = table.entry(key).or_default();
+            entry.0 += 1;
+            entry.1 += u32::from(step.success);
+        }
+    }
+    table
+}
