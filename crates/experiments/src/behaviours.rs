@@ -6,7 +6,8 @@ use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Instant;
 
-use mead_abstraction::{ObjectMap, PolicyInput};
+use mead_abstraction::PolicyInput;
+use mead_envs::minihack::map::attr;
 use mead_envs::minihack::{LiteEnv, MiniHackMap, MiniHackPolicyInput, NleObs, Task};
 use mead_low_level::{AttemptTally, BehaviourLearningEnv, PPO_FILE, Ppo, SyncVecEnv};
 
@@ -34,11 +35,12 @@ pub fn minihack_policy_input(config: &ExperimentConfig, task: Task) -> MiniHackP
 
 /// The behaviour policy of a run: loaded from the run folder if an earlier run of it trained
 /// one (training is deterministic, so it is the one this run would train), else trained for
-/// `behaviours.frames` primitive steps on MiniHack-lite `task`, with its curve, its per-kind
-/// table and its weights written into the folder.
+/// `behaviours.frames` primitive steps on MiniHack-lite `task` over `input`, with its curve,
+/// its per-kind table and its weights written into the folder.
 pub fn behaviour_policy(
     config: &ExperimentConfig,
     task: Task,
+    input: &Arc<MiniHackPolicyInput>,
     seed: u64,
     folder: &RunFolder,
     progress: bool,
@@ -51,14 +53,13 @@ pub fn behaviour_policy(
             .map_err(|e| ExperimentError::Io(e.to_string()));
     }
     let b = &config.behaviours;
-    let input = Arc::new(minihack_policy_input(config, task));
     let k = config.agent.k;
     let mut env = SyncVecEnv::from_fn(b.num_envs, learn_seed, |_| {
         BehaviourLearningEnv::new(LiteEnv::new(task), MiniHackMap::new(task), input.clone(), k)
             .with_follow_through(b.follow_through)
     });
     let agent = |e: mead_low_level::PpoError| ExperimentError::Agent(e.to_string());
-    let dim = PolicyInput::<NleObs>::dim(&*input);
+    let dim = PolicyInput::<NleObs>::dim(&**input);
     let mut ppo = Ppo::new(b.ppo_config(), dim, task.actions().len(), learn_seed).map_err(agent)?;
     let mut session = ppo.start_training(&mut env).map_err(agent)?;
     let mut csv = String::from(BEHAVIOUR_CURVE_HEADER);
@@ -96,8 +97,7 @@ pub fn behaviour_policy(
             );
         }
     }
-    let names = MiniHackMap::new(task).attributes().to_vec();
-    folder.write(BEHAVIOUR_KINDS_FILE, &kinds_csv(&last, &late, &names))?;
+    folder.write(BEHAVIOUR_KINDS_FILE, &kinds_csv(&last, &late, &attr::NAMES))?;
     folder.write(
         BEHAVIOUR_SVG_FILE,
         &learning_curve_svg(

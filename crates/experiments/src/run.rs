@@ -137,8 +137,8 @@ pub fn run_seed(
             .minihack_task()
             .expect("validated: a MiniHack-lite task");
         let folder = open()?;
-        let policy = behaviour_policy(config, task, seed, &folder, opts.progress)?;
         let input = Arc::new(minihack_policy_input(config, task));
+        let policy = behaviour_policy(config, task, &input, seed, &folder, opts.progress)?;
         let make = |behaviour_seed: u64| -> Result<_, ExperimentError> {
             let (env, map) = spec.make_minihack_parts(&bridge).map_err(built)?;
             let behaviours = LearnedBehaviours::new::<mead_envs::minihack::NleObs>(

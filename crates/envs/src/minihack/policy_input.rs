@@ -66,7 +66,6 @@ fn class_of(glyph: i16) -> usize {
 pub struct MiniHackPolicyInput {
     task: Task,
     radius: i32,
-    keys: Vec<u8>,
 }
 
 impl MiniHackPolicyInput {
@@ -83,7 +82,6 @@ impl MiniHackPolicyInput {
         Self {
             task,
             radius: radius.max(0),
-            keys: task.actions().iter().map(|c| c.key()).collect(),
         }
     }
 
@@ -108,7 +106,7 @@ impl PolicyInput<NleObs> for MiniHackPolicyInput {
             + 2 * side
             + self.room().cells()
             + 1
-            + 2 * self.keys.len()
+            + 2 * self.task.actions().len()
             + PROMPTS.len()
             + 1
             + 1
@@ -123,8 +121,8 @@ impl PolicyInput<NleObs> for MiniHackPolicyInput {
             "the policy input buffer has the wrong length"
         );
         out.fill(0.0);
-        let target = i16::try_from(behaviour.item.identity.0).unwrap_or(glyphs::NO_GLYPH);
-        let target = (target != AGENT).then_some(target);
+        let glyph = i16::try_from(behaviour.item.identity.0).unwrap_or(glyphs::NO_GLYPH);
+        let target = (glyph != AGENT).then_some(glyph);
         let (hx, hy) = obs.hero();
         let mut at = 0;
         // 1. The crop.
@@ -165,8 +163,8 @@ impl PolicyInput<NleObs> for MiniHackPolicyInput {
             }] = 1.0;
         at += cells + 1;
         // 3. The inventory letters the actions type.
-        for &key in &self.keys {
-            if let Some(slot) = obs.inventory().find(|s| s.letter == key) {
+        for command in self.task.actions() {
+            if let Some(slot) = obs.inventory().find(|s| s.letter == command.key()) {
                 out[at] = f32::from(u8::from(Some(slot.glyph) == target));
                 out[at + 1] = 1.0;
             }
@@ -189,7 +187,6 @@ impl PolicyInput<NleObs> for MiniHackPolicyInput {
         out[at + one_hot(behaviour.item.attribute)] = 1.0;
         out[at + n + one_hot(behaviour.to)] = 1.0;
         at += 2 * n;
-        let glyph = i16::try_from(behaviour.item.identity.0).unwrap_or(glyphs::NO_GLYPH);
         out[at + class_of(glyph)] = 1.0;
         debug_assert_eq!(at + CLASSES, out.len());
     }
