@@ -57,6 +57,7 @@ pub fn behaviour_policy(
     let mut env = SyncVecEnv::from_fn(b.num_envs, learn_seed, |_| {
         BehaviourLearningEnv::new(LiteEnv::new(task), MiniHackMap::new(task), input.clone(), k)
             .with_follow_through(b.follow_through)
+            .with_success_weighting(b.uniform_proposals, b.possible_rate)
     });
     let agent = |e: mead_low_level::PpoError| ExperimentError::Agent(e.to_string());
     let dim = PolicyInput::<NleObs>::dim(&**input);

@@ -80,6 +80,12 @@ pub struct BehavioursSection {
     pub hidden: Vec<usize>,
     /// Probability that the next attempt continues with the item the last success changed.
     pub follow_through: f64,
+    /// Share of proposals uniform over the candidates; the rest are weighted by their kind's
+    /// success so far (1 is all uniform).
+    pub uniform_proposals: f64,
+    /// The success rate at which a kind is proposed at full weight; rarer kinds are
+    /// proposed in proportion.
+    pub possible_rate: f64,
     /// Radius of the glyph crop around the hero (MiniHack).
     pub radius: u32,
     /// Act with the most probable action (true) or a sampled one.
@@ -111,6 +117,12 @@ impl BehavioursSection {
         }
         if !(0.0..=1.0).contains(&self.follow_through) {
             return Err((key("follow_through"), "must be in [0, 1]".into()));
+        }
+        if !(0.0..=1.0).contains(&self.uniform_proposals) {
+            return Err((key("uniform_proposals"), "must be in [0, 1]".into()));
+        }
+        if !(self.possible_rate > 0.0 && self.possible_rate <= 1.0) {
+            return Err((key("possible_rate"), "must be in (0, 1]".into()));
         }
         if self.radius > 20 {
             return Err((key("radius"), "must be at most 20".into()));
@@ -719,6 +731,11 @@ mod tests {
             ("behaviours.kind=\"random\"", "behaviours"),
             ("behaviours.frames=0", "`behaviours.frames`"),
             ("behaviours.follow_through=2", "`behaviours.follow_through`"),
+            (
+                "behaviours.uniform_proposals=-1",
+                "`behaviours.uniform_proposals`",
+            ),
+            ("behaviours.possible_rate=0", "`behaviours.possible_rate`"),
             ("behaviours.n_minibatches=7", "`behaviours.n_minibatches`"),
             ("behaviours.hidden=[0]", "`behaviours.hidden`"),
         ];

@@ -2,7 +2,7 @@
 //! policy π(s, b) trained by PPO on the reward of the abstract transition, and the behaviour
 //! set that acts with it.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng, unit};
@@ -70,11 +70,11 @@ impl AttemptTally {
 /// The environment a behaviour policy learns in: a low-level environment seen through an
 /// object map, where each policy episode is one **attempt** of one behaviour.
 ///
-/// [`reset`](LearningEnv::reset) proposes a behaviour b uniformly among the single-item
-/// candidates of the current abstract state X (the paper's 𝓑: every distinct item with every
-/// other attribute), or, after a success and with the
-/// [follow-through](Self::with_follow_through) probability, among the candidates of the item
-/// that success changed. [`step`](LearningEnv::step) takes the policy's primitive action; once an
+/// [`reset`](LearningEnv::reset) proposes a behaviour b among the single-item candidates of
+/// the current abstract state X (the paper's 𝓑: every distinct item with every other
+/// attribute), or, after a success and with the [follow-through](Self::with_follow_through)
+/// probability, among the candidates of the item that success changed. The pick is uniform,
+/// or [weighted by success so far](Self::with_success_weighting). [`step`](LearningEnv::step) takes the policy's primitive action; once an
 /// abstract transition happens (X changed, or `k` steps passed unchanged, or the low-level
 /// episode ended: the max-k Ab-MDP's rule), the attempt ends, terminated, with reward
 /// [`SUCCESS_REWARD`] if the new state holds b's item with its new attribute and
@@ -94,6 +94,10 @@ pub struct BehaviourLearningEnv<E, M, P> {
     k: u32,
     num_attributes: usize,
     follow_through: f64,
+    uniform_share: f64,
+    possible_rate: f64,
+    /// Attempts and successes per (identity group, attribute, new attribute).
+    outcomes: BTreeMap<(u32, Attribute, Attribute), (u64, u64)>,
     live: bool,
     behaviour: Option<Behaviour>,
     before: AbstractState,
@@ -125,6 +129,9 @@ where
             k,
             num_attributes,
             follow_through: 0.0,
+            uniform_share: 1.0,
+            possible_rate: 0.05,
+            outcomes: BTreeMap::new(),
             live: false,
             behaviour: None,
             before: AbstractState::default(),
@@ -143,6 +150,27 @@ where
         self
     }
 
+    /// Weighs proposals by whether their kind can succeed: a share `uniform_share` of the
+    /// picks stays uniform over the candidates. The rest first draw an identity group
+    /// ([`PolicyInput::identity_group`]) uniformly among the candidates' groups, so that
+    /// items with many candidates (MiniHack's five starting inventory items) do not crowd
+    /// out the others, and then one of the group's candidates with weight
+    /// min(1, m / `possible_rate`), where m = (s + 1) / (n + 2) is the mean success,
+    /// under a uniform prior, of this copy's n earlier attempts (s successes) with the same
+    /// identity group, attribute and new attribute.
+    ///
+    /// Kinds that succeed at least `possible_rate` of the time are proposed alike, however
+    /// well they are learned (weighing by the success itself starves the behaviours that
+    /// start out rare, like a pickup, in favour of trivial ones, like stepping off an item),
+    /// and impossible kinds, most of 𝓑, fade from the proposals as their failures mount. The
+    /// default, `uniform_share = 1`, is uniform; both values are clamped to [0, 1]
+    /// (`possible_rate` to at least 10⁻⁶).
+    pub fn with_success_weighting(mut self, uniform_share: f64, possible_rate: f64) -> Self {
+        self.uniform_share = uniform_share.clamp(0.0, 1.0);
+        self.possible_rate = possible_rate.clamp(1e-6, 1.0);
+        self
+    }
+
     /// Every attempt finished so far, by kind.
     pub fn tally(&self) -> &AttemptTally {
         &self.tally
@@ -151,6 +179,53 @@ where
     /// The behaviour being attempted (`None` before the first reset).
     pub fn behaviour(&self) -> Option<&Behaviour> {
         self.behaviour.as_ref()
+    }
+
+    /// The pooling key of `behaviour`'s attempts.
+    fn outcome_key(&self, behaviour: &Behaviour) -> (u32, Attribute, Attribute) {
+        (
+            self.input.identity_group(behaviour.item.identity),
+            behaviour.item.attribute,
+            behaviour.to,
+        )
+    }
+
+    /// One of `candidates` (not empty): uniform, or weighted by success so far.
+    fn pick(&self, candidates: &[Behaviour], rng: &mut ComponentRng) -> Behaviour {
+        if self.uniform_share < 1.0 && unit(rng) >= self.uniform_share {
+            let weight = |b: &Behaviour| {
+                let (n, s) = self
+                    .outcomes
+                    .get(&self.outcome_key(b))
+                    .copied()
+                    .unwrap_or_default();
+                ((s as f64 + 1.0) / (n as f64 + 2.0) / self.possible_rate).min(1.0)
+            };
+            // First a group, uniformly among the candidates' groups; then one of its
+            // candidates by weight.
+            let groups: BTreeSet<u32> = candidates
+                .iter()
+                .map(|b| self.input.identity_group(b.item.identity))
+                .collect();
+            let group = *groups
+                .iter()
+                .nth(below(rng, groups.len() as u32) as usize)
+                .expect("candidates are not empty");
+            let own: Vec<&Behaviour> = candidates
+                .iter()
+                .filter(|b| self.input.identity_group(b.item.identity) == group)
+                .collect();
+            let weights: Vec<f64> = own.iter().map(|b| weight(b)).collect();
+            let mut left = unit(rng) * weights.iter().sum::<f64>();
+            for (b, w) in own.iter().zip(&weights) {
+                if left < *w {
+                    return **b;
+                }
+                left -= w;
+            }
+            return **own.last().expect("the group has candidates");
+        }
+        candidates[below(rng, candidates.len() as u32) as usize]
     }
 
     fn write_obs(&self, obs: &mut [f32], mask: &mut [bool]) {
@@ -195,8 +270,7 @@ where
                 candidates = own;
             }
         }
-        let pick = below(&mut rng, candidates.len() as u32) as usize;
-        self.behaviour = Some(candidates[pick]);
+        self.behaviour = Some(self.pick(&candidates, &mut rng));
         self.before = state.clone();
         self.unchanged = 0;
         self.write_obs(obs, mask);
@@ -227,6 +301,12 @@ where
         self.changed = (success && !done)
             .then(|| mead_abstraction::Item::new(behaviour.item.identity, behaviour.to));
         self.tally.record(&behaviour, success);
+        let outcome = self
+            .outcomes
+            .entry(self.outcome_key(&behaviour))
+            .or_default();
+        outcome.0 += 1;
+        outcome.1 += u64::from(success);
         Ok(Outcome {
             reward: if success {
                 SUCCESS_REWARD

@@ -161,6 +161,34 @@ fn follow_through_proposes_the_changed_items_behaviours() {
     assert!(a.iter().all(|b| b.to != b.item.attribute));
 }
 
+/// The share of possible behaviours (one step up or down) among the last 500 of 1000
+/// proposals, each attempted by an oracle that steps towards the behaviour's value (so the
+/// possible ones always succeed; `possible_rate` 0.5).
+fn possible_share(uniform_share: f64) -> f64 {
+    let mut env = learning_env(0.0).with_success_weighting(uniform_share, 0.5);
+    let (mut obs, mut mask) = (vec![0.0; 8], vec![false; 3]);
+    let mut possible = 0;
+    for seed in 0..1000 {
+        env.reset(seed, &mut obs, &mut mask).unwrap();
+        let b = *env.behaviour().unwrap();
+        let (from, to) = (b.item.attribute.0, b.to.0);
+        if seed >= 500 && from.abs_diff(to) == 1 {
+            possible += 1;
+        }
+        let action = if to > from { 1 } else { 2 };
+        while !env.step(action, &mut obs, &mut mask).unwrap().terminated {}
+    }
+    f64::from(possible) / 500.0
+}
+
+#[test]
+fn success_weighting_moves_proposals_to_the_behaviours_that_can_succeed() {
+    let uniform = possible_share(1.0);
+    let weighted = possible_share(0.0);
+    assert!((0.35..0.7).contains(&uniform), "uniform: {uniform}");
+    assert!(weighted > 0.8, "weighted: {weighted} (uniform {uniform})");
+}
+
 #[test]
 fn ppo_learns_the_behaviours_and_they_succeed_through_the_ab_mdp() {
     let mut vec_env = SyncVecEnv::from_fn(8, 3, |_| learning_env(0.5));

@@ -190,6 +190,12 @@ impl PolicyInput<NleObs> for MiniHackPolicyInput {
         out[at + class_of(glyph)] = 1.0;
         debug_assert_eq!(at + CLASSES, out.len());
     }
+
+    /// The identity's class (agent, boots, ring, potion, wand, horn, other): the policy sees
+    /// no more of an identity than that, and appearances are shuffled per episode.
+    fn identity_group(&self, identity: mead_abstraction::Identity) -> u32 {
+        class_of(i16::try_from(identity.0).unwrap_or(glyphs::NO_GLYPH)) as u32
+    }
 }
 
 #[cfg(test)]
