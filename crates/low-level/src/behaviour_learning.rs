@@ -74,8 +74,9 @@ impl AttemptTally {
 /// the current abstract state X (the paper's 𝓑: every distinct item with every other
 /// attribute), or, after a success and with the [follow-through](Self::with_follow_through)
 /// probability, among the candidates of the item that success changed. The pick is uniform,
-/// or [weighted by success so far](Self::with_success_weighting). [`step`](LearningEnv::step) takes the policy's primitive action; once an
-/// abstract transition happens (X changed, or `k` steps passed unchanged, or the low-level
+/// or [weighted by success so far](Self::with_success_weighting).
+/// [`step`](LearningEnv::step) takes the policy's primitive action; once an abstract
+/// transition happens (X changed, or `k` steps passed unchanged, or the low-level
 /// episode ended: the max-k Ab-MDP's rule), the attempt ends, terminated, with reward
 /// [`SUCCESS_REWARD`] if the new state holds b's item with its new attribute and
 /// [`FAILURE_REWARD`] otherwise; every other step pays 0.
