@@ -72,7 +72,7 @@ pub fn behaviour_policy(
         let stats = ppo.update(&mut env, &mut session).map_err(agent)?;
         let mut tally = AttemptTally::default();
         for copy in env.envs() {
-            tally.add(copy.tally());
+            tally.add(&copy.tally());
         }
         let new = tally.since(&last);
         let (attempts, successes) = new.total();

@@ -105,7 +105,6 @@ pub struct BehaviourLearningEnv<E, M, P> {
     unchanged: u32,
     /// The item the last attempt changed successfully, as it is now.
     changed: Option<mead_abstraction::Item>,
-    tally: AttemptTally,
 }
 
 impl<E, M, P> BehaviourLearningEnv<E, M, P>
@@ -138,7 +137,6 @@ where
             before: AbstractState::default(),
             unchanged: 0,
             changed: None,
-            tally: AttemptTally::default(),
         }
     }
 
@@ -172,9 +170,15 @@ where
         self
     }
 
-    /// Every attempt finished so far, by kind.
-    pub fn tally(&self) -> &AttemptTally {
-        &self.tally
+    /// Every attempt finished so far, by kind (the per-group counts, summed over groups).
+    pub fn tally(&self) -> AttemptTally {
+        let mut tally = AttemptTally::default();
+        for (&(_, from, to), &(n, s)) in &self.outcomes {
+            let entry = tally.kinds.entry((from, to)).or_default();
+            entry.0 += n;
+            entry.1 += s;
+        }
+        tally
     }
 
     /// The behaviour being attempted (`None` before the first reset).
@@ -204,17 +208,20 @@ where
             };
             // First a group, uniformly among the candidates' groups; then one of its
             // candidates by weight.
-            let groups: BTreeSet<u32> = candidates
+            let groups: Vec<u32> = candidates
                 .iter()
                 .map(|b| self.input.identity_group(b.item.identity))
                 .collect();
-            let group = *groups
+            let distinct: BTreeSet<u32> = groups.iter().copied().collect();
+            let group = *distinct
                 .iter()
-                .nth(below(rng, groups.len() as u32) as usize)
+                .nth(below(rng, distinct.len() as u32) as usize)
                 .expect("candidates are not empty");
             let own: Vec<&Behaviour> = candidates
                 .iter()
-                .filter(|b| self.input.identity_group(b.item.identity) == group)
+                .zip(&groups)
+                .filter(|&(_, &g)| g == group)
+                .map(|(b, _)| b)
                 .collect();
             let weights: Vec<f64> = own.iter().map(|b| weight(b)).collect();
             let mut left = unit(rng) * weights.iter().sum::<f64>();
@@ -301,7 +308,6 @@ where
         let success = behaviour.succeeded(&self.before, self.map.state());
         self.changed = (success && !done)
             .then(|| mead_abstraction::Item::new(behaviour.item.identity, behaviour.to));
-        self.tally.record(&behaviour, success);
         let outcome = self
             .outcomes
             .entry(self.outcome_key(&behaviour))
