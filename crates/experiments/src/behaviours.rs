@@ -54,10 +54,13 @@ pub fn behaviour_policy(
     }
     let b = &config.behaviours;
     let k = config.agent.k;
+    // Per copy: the copies step together, each taking 1/num_envs of the frames.
+    let penalty_after = (b.frames as f64 * b.ending_penalty_from) as u64 / b.num_envs as u64;
     let mut env = SyncVecEnv::from_fn(b.num_envs, learn_seed, |_| {
         BehaviourLearningEnv::new(LiteEnv::new(task), MiniHackMap::new(task), input.clone(), k)
             .with_follow_through(b.follow_through)
             .with_success_weighting(b.uniform_proposals, b.possible_rate)
+            .with_ending_penalty(b.ending_penalty as f32, penalty_after)
     });
     let agent = |e: mead_low_level::PpoError| ExperimentError::Agent(e.to_string());
     let dim = PolicyInput::<NleObs>::dim(&**input);

@@ -86,6 +86,12 @@ pub struct BehavioursSection {
     /// The success rate at which a kind is proposed at full weight; rarer kinds are
     /// proposed in proportion.
     pub possible_rate: f64,
+    /// Extra penalty of a failed attempt that ended the low-level episode with the task's
+    /// reward (0 is the paper's ±1).
+    pub ending_penalty: f64,
+    /// Share of the behaviour-learning frames trained on the paper's ±1 before the ending
+    /// penalty applies.
+    pub ending_penalty_from: f64,
     /// Radius of the glyph crop around the hero (MiniHack).
     pub radius: u32,
     /// Act with the most probable action (true) or a sampled one.
@@ -123,6 +129,15 @@ impl BehavioursSection {
         }
         if !(self.possible_rate > 0.0 && self.possible_rate <= 1.0) {
             return Err((key("possible_rate"), "must be in (0, 1]".into()));
+        }
+        if !(self.ending_penalty >= 0.0 && self.ending_penalty.is_finite()) {
+            return Err((
+                key("ending_penalty"),
+                "must be finite and at least 0".into(),
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.ending_penalty_from) {
+            return Err((key("ending_penalty_from"), "must be in [0, 1]".into()));
         }
         if self.radius > 20 {
             return Err((key("radius"), "must be at most 20".into()));
@@ -736,6 +751,14 @@ mod tests {
                 "`behaviours.uniform_proposals`",
             ),
             ("behaviours.possible_rate=0", "`behaviours.possible_rate`"),
+            (
+                "behaviours.ending_penalty=-1",
+                "`behaviours.ending_penalty`",
+            ),
+            (
+                "behaviours.ending_penalty_from=2",
+                "`behaviours.ending_penalty_from`",
+            ),
             ("behaviours.n_minibatches=7", "`behaviours.n_minibatches`"),
             ("behaviours.hidden=[0]", "`behaviours.hidden`"),
         ];

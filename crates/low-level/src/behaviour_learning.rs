@@ -79,7 +79,9 @@ impl AttemptTally {
 /// transition happens (X changed, or `k` steps passed unchanged, or the low-level
 /// episode ended: the max-k Ab-MDP's rule), the attempt ends, terminated, with reward
 /// [`SUCCESS_REWARD`] if the new state holds b's item with its new attribute and
-/// [`FAILURE_REWARD`] otherwise; every other step pays 0.
+/// [`FAILURE_REWARD`] otherwise (less the [ending penalty](Self::with_ending_penalty)
+/// when the failure ended the low-level episode with the task's reward); every other step
+/// pays 0.
 ///
 /// The low-level episode runs on across attempts: a reset starts a new low-level episode
 /// (from its seed) only once the last one ended, so later attempts start from the states that
@@ -97,6 +99,11 @@ pub struct BehaviourLearningEnv<E, M, P> {
     follow_through: f64,
     uniform_share: f64,
     possible_rate: f64,
+    ending_penalty: f32,
+    /// Primitive steps before the ending penalty applies.
+    penalty_after: u64,
+    /// Primitive steps taken.
+    steps: u64,
     /// Attempts and successes per (identity group, attribute, new attribute).
     outcomes: BTreeMap<(u32, Attribute, Attribute), (u64, u64)>,
     live: bool,
@@ -131,6 +138,9 @@ where
             follow_through: 0.0,
             uniform_share: 1.0,
             possible_rate: 0.05,
+            ending_penalty: 0.0,
+            penalty_after: 0,
+            steps: 0,
             outcomes: BTreeMap::new(),
             live: false,
             behaviour: None,
@@ -167,6 +177,29 @@ where
     pub fn with_success_weighting(mut self, uniform_share: f64, possible_rate: f64) -> Self {
         self.uniform_share = uniform_share.clamp(0.0, 1.0);
         self.possible_rate = possible_rate.clamp(1e-6, 1.0);
+        self
+    }
+
+    /// Once this environment has taken `after` primitive steps, a failed attempt whose step
+    /// ended the low-level episode with a positive reward (the task's event, set off by
+    /// accident) pays [`FAILURE_REWARD`] − `penalty` instead of
+    /// [`FAILURE_REWARD`]; every other failure, a death or the time limit included, pays
+    /// [`FAILURE_REWARD`].
+    ///
+    /// The paper's reward (the default, `penalty = 0`) pays every failure alike, so a policy
+    /// asked for an impossible behaviour is free to set off a possible one that ends the
+    /// episode: in MiniHack it quaffs the held potion, so the states that hold it are left
+    /// after about one attempt, where the paper's world model assumes that a failed
+    /// behaviour leaves X unchanged (§3.1) and exploration needs the agent to stay there to
+    /// try the right behaviour. Two broader penalties failed in our runs: on every failure
+    /// that changed X, the policy collapsed to doing nothing, as while successes are rare
+    /// almost every attempt changes something; on every failure that ended the episode, it
+    /// never learned to zap the wand, as early zaps mostly kill the hero. Where the skill
+    /// that ends the episode is itself hard to find (the zap), `after` lets the policy learn
+    /// it on the paper's reward first. `penalty` is clamped to at least 0.
+    pub fn with_ending_penalty(mut self, penalty: f32, after: u64) -> Self {
+        self.ending_penalty = penalty.max(0.0);
+        self.penalty_after = after;
         self
     }
 
@@ -293,7 +326,8 @@ where
     ) -> Result<Outcome, EnvError> {
         let behaviour = self.behaviour.ok_or(EnvError::NotReset)?;
         let step = self.env.step(action)?;
-        let done = step.done();
+        self.steps += 1;
+        let (done, paid) = (step.done(), step.reward > 0.0);
         let changed = *self.map.update(action, step.obs, done) != self.before;
         if !changed {
             self.unchanged += 1;
@@ -306,6 +340,7 @@ where
             self.live = false;
         }
         let success = behaviour.succeeded(&self.before, self.map.state());
+        let ended = !success && done && paid && self.steps > self.penalty_after;
         self.changed = (success && !done)
             .then(|| mead_abstraction::Item::new(behaviour.item.identity, behaviour.to));
         let outcome = self
@@ -317,6 +352,8 @@ where
         Ok(Outcome {
             reward: if success {
                 SUCCESS_REWARD
+            } else if ended {
+                FAILURE_REWARD - self.ending_penalty
             } else {
                 FAILURE_REWARD
             },

@@ -135,6 +135,98 @@ fn an_attempt_pays_plus_or_minus_one_when_its_transition_ends_and_the_episode_ru
     );
 }
 
+/// The counter, whose episode terminates when it reaches 3 with reward 1 (the task's event),
+/// or at 0 with reward 0 (a death).
+struct EndsAtThree(Counter);
+
+impl Env for EndsAtThree {
+    type Obs = u32;
+    type Info = ();
+    fn num_actions(&self) -> usize {
+        self.0.num_actions()
+    }
+    fn reset(&mut self, seed: u64) -> Result<(&u32, ()), EnvError> {
+        self.0.reset(seed)
+    }
+    fn step(&mut self, action: usize) -> Result<Step<'_, u32, ()>, EnvError> {
+        let mut step = self.0.step(action)?;
+        step.terminated = *step.obs == 3 || *step.obs == 0;
+        step.reward = f64::from(u8::from(*step.obs == 3));
+        Ok(step)
+    }
+    fn observation(&self) -> &u32 {
+        self.0.observation()
+    }
+}
+
+/// The rewards of 600 attempts on [`EndsAtThree`] with an ending penalty of 0.5 from `after`
+/// steps, by what happened.
+fn ending_rewards(after: u64) -> std::collections::BTreeMap<&'static str, Vec<f32>> {
+    let mut env = BehaviourLearningEnv::new(
+        EndsAtThree(Counter { value: 0, steps: 0 }),
+        CounterMap(AbstractState::default()),
+        Arc::new(Input),
+        4,
+    )
+    .with_ending_penalty(0.5, after);
+    let (mut obs, mut mask) = (vec![0.0; 8], vec![false; 3]);
+    let mut paid = std::collections::BTreeMap::<&str, Vec<f32>>::new();
+    for seed in 0..600 {
+        env.reset(seed, &mut obs, &mut mask).unwrap();
+        let b = *env.behaviour().unwrap();
+        let (from, to) = (b.item.attribute.0, b.to.0);
+        // Step up (which ends the episode with the reward at 3), down (which ends it without at
+        // 0), or idle, by the seed.
+        let action = (seed % 3) as usize;
+        let next = match action {
+            1 => (from + 1).min(3),
+            2 => from.saturating_sub(1),
+            _ => from,
+        };
+        let out = (0..4)
+            .map(|_| env.step(action, &mut obs, &mut mask).unwrap())
+            .find(|o| o.terminated)
+            .expect("an attempt ends within k = 4 steps");
+        let case = match (next == to, next, next != from) {
+            (true, _, _) => "success",
+            (false, 3, _) => "failure that ended the episode with the reward",
+            (false, 0, _) => "failure that ended the episode without it",
+            (false, _, true) => "failure that changed the counter",
+            (false, _, false) => "unchanged failure",
+        };
+        paid.entry(case).or_default().push(out.reward);
+    }
+    paid
+}
+
+#[test]
+fn a_failure_that_ends_the_episode_pays_the_ending_penalty() {
+    let paid = ending_rewards(0);
+    let expected = [
+        ("failure that changed the counter", FAILURE_REWARD),
+        (
+            "failure that ended the episode with the reward",
+            FAILURE_REWARD - 0.5,
+        ),
+        ("failure that ended the episode without it", FAILURE_REWARD),
+        ("success", SUCCESS_REWARD),
+        ("unchanged failure", FAILURE_REWARD),
+    ];
+    for (case, reward) in expected {
+        let rewards = paid.get(case).map_or(&[][..], Vec::as_slice);
+        assert!(!rewards.is_empty(), "{case}: never met");
+        assert!(rewards.iter().all(|&r| r == reward), "{case}: {rewards:?}");
+    }
+}
+
+#[test]
+fn the_ending_penalty_waits_for_its_step() {
+    // Every attempt takes at most 4 steps, so 600 attempts stay below 10 000 steps.
+    let paid = ending_rewards(10_000);
+    let ended = &paid["failure that ended the episode with the reward"];
+    assert!(ended.iter().all(|&r| r == FAILURE_REWARD), "{ended:?}");
+}
+
 #[test]
 fn follow_through_proposes_the_changed_items_behaviours() {
     // One item only, so every proposal is "its": check instead that follow-through never
