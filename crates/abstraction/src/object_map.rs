@@ -50,3 +50,28 @@ pub trait Behaviours<O> {
         behaviour.succeeded(before, after)
     }
 }
+
+/// A boxed behaviour set is one, so a tool can pick scripted or learned behaviours at run time
+/// (`Box<dyn Behaviours<O>>`); every method, the defaults included, goes to the boxed set.
+impl<O, B: Behaviours<O> + ?Sized> Behaviours<O> for Box<B> {
+    fn candidates(&self, state: &AbstractState) -> Vec<Behaviour> {
+        (**self).candidates(state)
+    }
+
+    fn begin(&mut self, behaviour: &Behaviour, state: &AbstractState, obs: &O) {
+        (**self).begin(behaviour, state, obs);
+    }
+
+    fn act(&mut self, behaviour: &Behaviour, state: &AbstractState, obs: &O) -> usize {
+        (**self).act(behaviour, state, obs)
+    }
+
+    fn succeeded(
+        &self,
+        behaviour: &Behaviour,
+        before: &AbstractState,
+        after: &AbstractState,
+    ) -> bool {
+        (**self).succeeded(behaviour, before, after)
+    }
+}

@@ -5,15 +5,14 @@
 //! e.g. `... -- levitate-potion runs/levitate-potion-learned/0/behaviour_policy sample 300`
 
 use std::collections::BTreeMap;
-use std::sync::Arc;
 
+use mead_abstraction::ObjectMap;
 use mead_abstraction::rng::{below, component_rng};
-use mead_abstraction::{AbMdp, Behaviours, ObjectMap};
-use mead_envs::minihack::{
-    LiteEnv, MiniHackBehaviours, MiniHackEnv, MiniHackMap, MiniHackPolicyInput, NleObs, Task,
-    glyphs,
-};
-use mead_low_level::{LearnedBehaviours, Ppo};
+use mead_envs::minihack::{Task, glyphs};
+
+mod lite_behaviours;
+
+use lite_behaviours::{LiteAbMdp, lite_abmdp};
 
 type Table = BTreeMap<(String, String, String), (u32, u32)>;
 
@@ -25,17 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let source = args.get(1).ok_or(usage)?;
     let greedy = args.get(2).is_none_or(|m| m == "greedy");
     let episodes: u64 = args.get(3).map_or(Ok(300), |e| e.parse())?;
-    let env = || MiniHackEnv::Lite(Box::new(LiteEnv::new(task)));
-    let table = if source == "scripted" {
-        let b = MiniHackBehaviours::new(task, 1);
-        tally(AbMdp::new(env(), MiniHackMap::new(task), b, 8)?, episodes)
-    } else {
-        let policy = Arc::new(Ppo::load(source, 1)?);
-        let input = Arc::new(MiniHackPolicyInput::new(task));
-        let b =
-            LearnedBehaviours::new::<NleObs>(policy, input, task.actions().len(), 6, greedy, 1)?;
-        tally(AbMdp::new(env(), MiniHackMap::new(task), b, 8)?, episodes)
-    };
+    let table = tally(lite_abmdp(task, source, greedy)?, episodes);
     println!("attribute -> new attribute, item: success (attempts)");
     for ((from, to, item), (n, s)) in &table {
         if *s > 0 {
@@ -48,10 +37,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-fn tally<B: Behaviours<NleObs>>(
-    mut abmdp: AbMdp<MiniHackEnv, MiniHackMap, B>,
-    episodes: u64,
-) -> Table {
+fn tally(mut abmdp: LiteAbMdp, episodes: u64) -> Table {
     let mut rng = component_rng(3, "behaviour-success");
     let mut table = Table::new();
     let names = abmdp.map().attributes().to_vec();

@@ -7,15 +7,13 @@
 //! `cargo run --release -p mead-experiments --example held_failures -- <task> <scripted | policy-dir> <object word> [episodes]`
 //! e.g. `... -- levitate-potion runs/levitate-potion-learned/1/behaviour_policy potion 400`
 
-use std::sync::Arc;
-
+use mead_abstraction::ObjectMap;
 use mead_abstraction::rng::{below, component_rng};
-use mead_abstraction::{AbMdp, Behaviours, ObjectMap};
-use mead_envs::minihack::{
-    LiteEnv, MiniHackBehaviours, MiniHackEnv, MiniHackMap, MiniHackPolicyInput, NleObs, Task,
-    glyphs,
-};
-use mead_low_level::{LearnedBehaviours, Ppo};
+use mead_envs::minihack::{Task, glyphs};
+
+mod lite_behaviours;
+
+use lite_behaviours::{LiteAbMdp, lite_abmdp};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -24,24 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let source = args.get(1).ok_or(usage)?;
     let object = args.get(2).ok_or(usage)?;
     let episodes: u64 = args.get(3).map_or(Ok(400), |e| e.parse())?;
-    let env = || MiniHackEnv::Lite(Box::new(LiteEnv::new(task)));
-    let counts = if source == "scripted" {
-        let b = MiniHackBehaviours::new(task, 1);
-        tally(
-            AbMdp::new(env(), MiniHackMap::new(task), b, 8)?,
-            object,
-            episodes,
-        )?
-    } else {
-        let policy = Arc::new(Ppo::load(source, 1)?);
-        let input = Arc::new(MiniHackPolicyInput::new(task));
-        let b = LearnedBehaviours::new::<NleObs>(policy, input, task.actions().len(), 6, false, 1)?;
-        tally(
-            AbMdp::new(env(), MiniHackMap::new(task), b, 8)?,
-            object,
-            episodes,
-        )?
-    };
+    let counts = tally(lite_abmdp(task, source, false)?, object, episodes)?;
     println!(
         "episodes that held the {object}: {} of {episodes}",
         counts.held_episodes
@@ -68,8 +49,8 @@ struct Counts {
     frames: u64,
 }
 
-fn tally<B: Behaviours<NleObs>>(
-    mut abmdp: AbMdp<MiniHackEnv, MiniHackMap, B>,
+fn tally(
+    mut abmdp: LiteAbMdp,
     object: &str,
     episodes: u64,
 ) -> Result<Counts, Box<dyn std::error::Error>> {
