@@ -1,14 +1,23 @@
 //! Trains MEAD for some rounds and prints evaluation episodes step by step: the state, the
 //! plan Dijkstra found, the behaviour taken and what happened.
 //!
-//! `cargo run --release -p mead-experiments --example trace -- <config.toml> <seed> <rounds> [episodes] [--set k=v ...]`
+//! `cargo run --release -p mead-experiments --example trace -- <config.toml> <seed> <rounds> [episodes] [k=v ...]`
 //! With `MEAD_TRACE_MODEL=<dir>` the trained attention model is saved there, and a later call
-//! with 0 rounds loads it instead of training.
+//! with 0 rounds loads it instead of training. A config on learned behaviours needs
+//! `MEAD_TRACE_POLICY=<run folder>/behaviour_policy`; the agent is then built as the run built
+//! it, so its rounds repeat the run's. `MEAD_TRACE_EXPLAIN=1` lists the model's 12 likeliest
+//! candidates at each step; `MEAD_TRACE_QUIET=1` prints only the success count.
 
-use mead_abstraction::{ObjectMap, rng::component_rng};
+use std::sync::Arc;
+
+use mead_abstraction::{AbMdp, Behaviours, ObjectMap, rng::component_rng};
 use mead_agents::AttentionLearner;
 use mead_agents::MeadAgent;
-use mead_experiments::{attention_config, identity_embedder, mead_config};
+use mead_envs::minihack::{MiniHackEnv, MiniHackMap, NleObs};
+use mead_experiments::{
+    BehaviourKind, attention_config, identity_embedder, learned_abmdp, mead_config,
+    minihack_policy_input,
+};
 use rand_chacha::rand_core::Rng as _;
 
 mod common;
@@ -16,17 +25,42 @@ mod common;
 use common::TraceArgs;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let TraceArgs {
-        config,
+    let args = TraceArgs::parse()?;
+    let config = &args.config;
+    let spec = mead_envs::lookup(&config.task)?;
+    let mut seeds = component_rng(args.seed, "behaviour-seeds");
+    let (s1, s2) = (seeds.next_u64(), seeds.next_u64());
+    if config.behaviours.kind == BehaviourKind::Learned {
+        let dir = std::env::var_os("MEAD_TRACE_POLICY")
+            .ok_or("learned behaviours: set MEAD_TRACE_POLICY=<run folder>/behaviour_policy")?;
+        let task = spec
+            .minihack_task()
+            .ok_or("learned behaviours need a MiniHack task")?;
+        let policy = Arc::new(mead_low_level::Ppo::load(dir, 0)?);
+        let input = Arc::new(minihack_policy_input(config, task));
+        let make = |s| learned_abmdp(config, &spec, task, &policy, &input, s);
+        return trace(&args, make(s1)?, make(s2)?, &spec.goal);
+    }
+    let explore = spec.make_abmdp(s1, config.agent.k)?;
+    let eval = spec.make_abmdp(s2, config.agent.k)?;
+    trace(&args, explore, eval, &spec.goal)
+}
+
+/// Trains MEAD on `explore` for `args.rounds` rounds and traces `args.episodes` evaluation
+/// episodes on `eval`.
+fn trace<B: Behaviours<NleObs>>(
+    args: &TraceArgs,
+    explore: AbMdp<MiniHackEnv, MiniHackMap, B>,
+    eval: AbMdp<MiniHackEnv, MiniHackMap, B>,
+    goal: &mead_abstraction::Goal,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let &TraceArgs {
+        ref config,
         seed,
         rounds,
         episodes,
-    } = TraceArgs::parse()?;
+    } = args;
     let saved = std::env::var_os("MEAD_TRACE_MODEL").map(std::path::PathBuf::from);
-    let spec = mead_envs::lookup(&config.task)?;
-    let mut seeds = component_rng(seed, "behaviour-seeds");
-    let explore = spec.make_abmdp(seeds.next_u64(), config.agent.k)?;
-    let eval = spec.make_abmdp(seeds.next_u64(), config.agent.k)?;
     let n_attr = explore.map().attributes().len();
     let names: Vec<&str> = explore.map().attributes().to_vec();
     let describe =
@@ -49,8 +83,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         explore,
         eval,
         learner,
-        mead_config(&config),
-        spec.goal.clone(),
+        mead_config(config),
+        goal.clone(),
         seed,
     )?;
     let mut last = None;
@@ -93,7 +127,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         .join(", ")
                 )
             });
-            if s.plan.is_none() && std::env::var_os("MEAD_TRACE_EXPLAIN").is_some() {
+            if std::env::var_os("MEAD_TRACE_EXPLAIN").is_some() {
                 let cands = mead_abstraction::single_item_behaviours(&s.state, names.len());
                 let mut probs = Vec::new();
                 mead_abstraction::SuccessModel::success_probs(
@@ -104,7 +138,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 );
                 let mut ranked: Vec<_> = cands.iter().zip(&probs).collect();
                 ranked.sort_by(|a, b| b.1.total_cmp(a.1));
-                for (b, p) in ranked.iter().take(8) {
+                for (b, p) in ranked.iter().take(12) {
                     println!(
                         "      f={p:.3} {} -> {}",
                         item(b.item),

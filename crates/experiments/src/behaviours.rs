@@ -6,10 +6,13 @@ use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Instant;
 
-use mead_abstraction::PolicyInput;
+use mead_abstraction::{AbMdp, ObjectMap, PolicyInput};
+use mead_envs::TaskSpec;
 use mead_envs::minihack::map::attr;
-use mead_envs::minihack::{LiteEnv, MiniHackMap, MiniHackPolicyInput, NleObs, Task};
-use mead_low_level::{AttemptTally, BehaviourLearningEnv, PPO_FILE, Ppo, SyncVecEnv};
+use mead_envs::minihack::{LiteEnv, MiniHackEnv, MiniHackMap, MiniHackPolicyInput, NleObs, Task};
+use mead_low_level::{
+    AttemptTally, BehaviourLearningEnv, LearnedBehaviours, PPO_FILE, Ppo, SyncVecEnv,
+};
 
 use crate::ExperimentError;
 use crate::config::ExperimentConfig;
@@ -31,6 +34,35 @@ pub const BEHAVIOUR_CURVE_HEADER: &str =
 /// The MiniHack policy input of a config.
 pub fn minihack_policy_input(config: &ExperimentConfig, task: Task) -> MiniHackPolicyInput {
     MiniHackPolicyInput::with_radius(task, config.behaviours.radius as i32)
+}
+
+/// The Ab-MDP of a MiniHack task on learned behaviours.
+pub type LearnedAbMdp = AbMdp<MiniHackEnv, MiniHackMap, LearnedBehaviours<MiniHackPolicyInput>>;
+
+/// `spec`'s Ab-MDP (its MiniHack `task`) whose behaviours run `policy` over `input`, greedily
+/// or by sampling as `behaviours.greedy` says, with their own `behaviour_seed`.
+pub fn learned_abmdp(
+    config: &ExperimentConfig,
+    spec: &TaskSpec,
+    task: Task,
+    policy: &Arc<Ppo>,
+    input: &Arc<MiniHackPolicyInput>,
+    behaviour_seed: u64,
+) -> Result<LearnedAbMdp, ExperimentError> {
+    let agent = |e: String| ExperimentError::Agent(e);
+    let (env, map) = spec
+        .make_minihack_parts(&config.env.bridge())
+        .map_err(|e| agent(e.to_string()))?;
+    let behaviours = LearnedBehaviours::new::<NleObs>(
+        policy.clone(),
+        input.clone(),
+        task.actions().len(),
+        map.attributes().len(),
+        config.behaviours.greedy,
+        behaviour_seed,
+    )
+    .map_err(|e| agent(e.to_string()))?;
+    AbMdp::new(env, map, behaviours, config.agent.k).map_err(|e| agent(e.to_string()))
 }
 
 /// The behaviour policy of a run: loaded from the run folder if an earlier run of it trained

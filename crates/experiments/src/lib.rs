@@ -34,7 +34,7 @@ mod run;
 
 pub use behaviours::{
     BEHAVIOUR_CURVE_FILE, BEHAVIOUR_CURVE_HEADER, BEHAVIOUR_KINDS_FILE, BEHAVIOUR_POLICY_DIR,
-    BEHAVIOUR_SVG_FILE, behaviour_policy, minihack_policy_input,
+    BEHAVIOUR_SVG_FILE, LearnedAbMdp, behaviour_policy, learned_abmdp, minihack_policy_input,
 };
 pub use config::{
     AgentKind, AgentSection, BehaviourKind, BehavioursSection, CountSection, DEFAULTS,

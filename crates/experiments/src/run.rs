@@ -11,12 +11,11 @@ use mead_agents::{
     AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig, PpoAgent,
     PpoAgentConfig, RoundAgent, RoundMetrics,
 };
-use mead_low_level::LearnedBehaviours;
 use mead_planners::{DijkstraConfig, MctsConfig, extract_world_graph};
 use rand_chacha::rand_core::Rng as _;
 
 use crate::ExperimentError;
-use crate::behaviours::{behaviour_policy, minihack_policy_input};
+use crate::behaviours::{behaviour_policy, learned_abmdp, minihack_policy_input};
 use crate::config::{AgentKind, BehaviourKind, ExperimentConfig, ExplorerChoice, ModelKind};
 use crate::folder::{Existing, GRAPH_FILE, METRICS_FILE, RunFolder};
 use crate::plot::{Curve, learning_curve_svg};
@@ -139,19 +138,7 @@ pub fn run_seed(
         let folder = open()?;
         let input = Arc::new(minihack_policy_input(config, task));
         let policy = behaviour_policy(config, task, &input, seed, &folder, opts.progress)?;
-        let make = |behaviour_seed: u64| -> Result<_, ExperimentError> {
-            let (env, map) = spec.make_minihack_parts(&bridge).map_err(built)?;
-            let behaviours = LearnedBehaviours::new::<mead_envs::minihack::NleObs>(
-                policy.clone(),
-                input.clone(),
-                task.actions().len(),
-                map.attributes().len(),
-                config.behaviours.greedy,
-                behaviour_seed,
-            )
-            .map_err(|e| ExperimentError::Agent(e.to_string()))?;
-            AbMdp::new(env, map, behaviours, k).map_err(|e| ExperimentError::Agent(e.to_string()))
-        };
+        let make = |s| learned_abmdp(config, &spec, task, &policy, &input, s);
         let (explore, eval) = (make(s1)?, make(s2)?);
         return run_agent(config, seed, opts, folder, explore, eval, &spec.goal);
     }
