@@ -38,7 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .ok_or("learned behaviours need a MiniHack task")?;
         let policy = Arc::new(mead_low_level::Ppo::load(dir, 0)?);
         let input = Arc::new(minihack_policy_input(config, task));
-        let make = |s| learned_abmdp(config, &spec, task, &policy, &input, s);
+        let make = |s| learned_abmdp(config, &spec, &policy, &input, s);
         return trace(&args, make(s1)?, make(s2)?, &spec.goal);
     }
     let explore = spec.make_abmdp(s1, config.agent.k)?;

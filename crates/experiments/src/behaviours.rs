@@ -39,30 +39,29 @@ pub fn minihack_policy_input(config: &ExperimentConfig, task: Task) -> MiniHackP
 /// The Ab-MDP of a MiniHack task on learned behaviours.
 pub type LearnedAbMdp = AbMdp<MiniHackEnv, MiniHackMap, LearnedBehaviours<MiniHackPolicyInput>>;
 
-/// `spec`'s Ab-MDP (its MiniHack `task`) whose behaviours run `policy` over `input`, greedily
-/// or by sampling as `behaviours.greedy` says, with their own `behaviour_seed`.
+/// `spec`'s Ab-MDP (a MiniHack task) whose behaviours run `policy` over `input`, greedily or
+/// by sampling as `behaviours.greedy` says, with their own `behaviour_seed`.
 pub fn learned_abmdp(
     config: &ExperimentConfig,
     spec: &TaskSpec,
-    task: Task,
     policy: &Arc<Ppo>,
     input: &Arc<MiniHackPolicyInput>,
     behaviour_seed: u64,
 ) -> Result<LearnedAbMdp, ExperimentError> {
-    let agent = |e: String| ExperimentError::Agent(e);
+    let agent = |e: &dyn std::fmt::Display| ExperimentError::Agent(e.to_string());
     let (env, map) = spec
         .make_minihack_parts(&config.env.bridge())
-        .map_err(|e| agent(e.to_string()))?;
+        .map_err(|e| agent(&e))?;
     let behaviours = LearnedBehaviours::new::<NleObs>(
         policy.clone(),
         input.clone(),
-        task.actions().len(),
+        env.task().actions().len(),
         map.attributes().len(),
         config.behaviours.greedy,
         behaviour_seed,
     )
-    .map_err(|e| agent(e.to_string()))?;
-    AbMdp::new(env, map, behaviours, config.agent.k).map_err(|e| agent(e.to_string()))
+    .map_err(|e| agent(&e))?;
+    AbMdp::new(env, map, behaviours, config.agent.k).map_err(|e| agent(&e))
 }
 
 /// The behaviour policy of a run: loaded from the run folder if an earlier run of it trained

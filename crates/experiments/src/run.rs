@@ -138,7 +138,7 @@ pub fn run_seed(
         let folder = open()?;
         let input = Arc::new(minihack_policy_input(config, task));
         let policy = behaviour_policy(config, task, &input, seed, &folder, opts.progress)?;
-        let make = |s| learned_abmdp(config, &spec, task, &policy, &input, s);
+        let make = |s| learned_abmdp(config, &spec, &policy, &input, s);
         let (explore, eval) = (make(s1)?, make(s2)?);
         return run_agent(config, seed, opts, folder, explore, eval, &spec.goal);
     }
