@@ -1,0 +1,47 @@
+//! Every experiment config shipped under `configs/` loads and validates, so a typo or an
+//! out-of-range value in one is caught by the tests rather than at the start of a long run.
+
+use std::path::{Path, PathBuf};
+
+use mead_experiments::ExperimentConfig;
+
+/// The `.toml` files under `dir`, recursively, in name order.
+fn tomls(dir: &Path) -> Vec<PathBuf> {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|entry| entry.expect("a readable directory entry").path())
+        .collect();
+    entries.sort();
+    entries
+        .into_iter()
+        .flat_map(|path| {
+            if path.is_dir() {
+                tomls(&path)
+            } else if path.extension().is_some_and(|ext| ext == "toml") {
+                vec![path]
+            } else {
+                Vec::new()
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn every_shipped_config_loads() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
+    let configs: Vec<PathBuf> = tomls(&root)
+        .into_iter()
+        .filter(|path| path.file_name().is_some_and(|name| name != "defaults.toml"))
+        .collect();
+    assert!(configs.len() >= 20, "found only {configs:?}");
+    let failures: Vec<String> = configs
+        .iter()
+        // Load errors name the file they come from.
+        .filter_map(|path| {
+            ExperimentConfig::load(path, &[])
+                .err()
+                .map(|e| e.to_string())
+        })
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
