@@ -69,7 +69,7 @@ fn abstract_expert(slug: &str, x: &AbstractState) -> Behaviour {
 
 fn run(slug: &str, episodes: u64, at_least: f64) {
     let spec = lookup(&format!("minihack/{slug}")).unwrap();
-    let mut m = spec.make_abmdp(7, 8).unwrap();
+    let mut m = spec.build(&mead_envs::TaskOptions::new(7, 8)).unwrap();
     let (mut successes, mut frames) = (0u32, 0u64);
     for seed in 0..episodes {
         let mut x = m.reset(seed).unwrap().clone();

@@ -28,6 +28,7 @@ fn options(out: &Path, existing: Existing) -> RunOptions {
         out: out.to_path_buf(),
         existing,
         progress: false,
+        max_rounds: None,
     }
 }
 

@@ -101,6 +101,7 @@ fn an_experiment_on_the_real_game_survives_killed_bridges() {
             out: out.clone(),
             existing: Existing::Refuse,
             progress: false,
+            max_rounds: None,
         },
     );
     running.store(false, Ordering::Relaxed);

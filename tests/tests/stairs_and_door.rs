@@ -18,6 +18,7 @@ fn final_success(config: &str, seed: u64) -> f64 {
         out: out.clone(),
         existing: Existing::Refuse,
         progress: false,
+        max_rounds: None,
     };
     run_experiment(&config, &options).expect("the run finishes");
     let curve = read_curve(&out.join(&config.name).join(seed.to_string())).expect("metrics");

@@ -1,17 +1,20 @@
-//! `cargo xtask bench mead`: the costs of MEAD with the paper's hyper-parameters — the
-//! wall-clock of one 50k-frame run, optimizer steps/s, planner decisions/s, and the compiled
-//! plain-Rust model against burn inference, measured in this process.
+//! `cargo xtask bench mead`: the costs of MEAD with exactly the settings of
+//! `configs/defaults.toml` (the crates' defaults) — the wall-clock of one 50k-frame run,
+//! optimizer steps/s, planner decisions/s, and the compiled plain-Rust model against burn
+//! inference, measured in this process.
 
-use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{Result, bail};
-use mead_abstraction::embedding::HashedTextEmbedder;
-use mead_abstraction::{AbstractState, Behaviour, Behaviours, ObjectMap, SuccessModel};
-use mead_agents::{CountLearner, ExplorerKind, MeadAgent, MeadConfig};
+use anyhow::{Context, Result, bail};
+use mead_abstraction::{AbstractState, Behaviour, SuccessModel};
+use mead_agents::build_agent;
+use mead_envs::TaskOptions;
 use mead_experiments::{Existing, ExperimentConfig, RunOptions, run_seed};
-use mead_planners::{DijkstraConfig, Mcts, MctsConfig, plan_to_goal};
-use mead_world_model::{AttentionConfig, AttentionModel};
+use mead_planners::{Mcts, plan_to_goal};
+use mead_world_model::AttentionModel;
+
+/// The task the benchmark runs on.
+const TASK: &str = "minihack/freeze-wand";
 
 /// Options of `bench mead`.
 #[derive(Debug)]
@@ -54,36 +57,53 @@ fn per_second(n: usize, since: Instant) -> f64 {
 
 /// Runs the benchmark on Freeze-Wand and prints its table.
 pub fn run(o: &Options) -> Result<()> {
-    let task = mead_envs::lookup("minihack/freeze-wand")?;
-    println!("bench mead: minihack/freeze-wand, the paper's hyper-parameters");
-
-    // Data: exploration over the count model (no burn involved; before its first fit every
-    // f is 0.5, so MCTS has no valid edge and picks random candidates).
-    let config = MeadConfig {
-        total_frames: o.data_frames,
-        frames_per_round: o.data_frames,
-        eval_episodes: 0,
-        explorer: ExplorerKind::Mcts(MctsConfig::default()),
-        dijkstra: DijkstraConfig::default(),
-        episode_memory: 2.0,
+    let defaults = ExperimentConfig {
+        name: "bench".into(),
+        task: TASK.into(),
+        seeds: vec![0],
+        ..ExperimentConfig::default()
     };
-    let mut agent = MeadAgent::new(
-        task.make_abmdp(1, 8)?,
-        task.make_abmdp(2, 8)?,
-        CountLearner::new(1e-3),
-        config,
-        task.goal.clone(),
-        0,
-    )?;
+    let (mcts, dijkstra, model_config) = (&defaults.mcts, &defaults.dijkstra, &defaults.model);
+    println!(
+        "bench mead: {TASK}, exactly the settings of configs/defaults.toml (MCTS {} simulations, depth {}, UCT c = {}; Dijkstra cut-off {}, {} expansions; attention model d_hidden {}, d_k {}, batch {}, identity head weight {})",
+        mcts.simulations,
+        mcts.depth,
+        mcts.exploration,
+        dijkstra.min_prob,
+        dijkstra.max_expansions,
+        model_config.d_hidden,
+        model_config.d_k,
+        model_config.max_batch,
+        model_config.identity_head_weight
+    );
+    let spec = mead_envs::lookup(TASK)?;
+
+    // Data: MEAD's exploration over the count model of the defaults (no burn involved; before
+    // its first fit no pair has been seen, so MCTS has no valid edge and picks random
+    // candidates), one round, no evaluation.
+    let mut data = defaults.agents();
+    data.agent.model = "count".into();
+    data.agent.total_frames = o.data_frames;
+    data.agent.frames_per_round = o.data_frames;
+    data.agent.eval_episodes = 0;
+    let options = TaskOptions::new(0, data.agent.k).with_env(&defaults.env);
+    let mut agent = build_agent(&data, &spec.goal, 0, &mut |s| {
+        let options = TaskOptions {
+            behaviour_seed: s,
+            ..options.clone()
+        };
+        Ok::<_, anyhow::Error>(spec.build(&options)?)
+    })?;
     let t = Instant::now();
     agent.run_round()?;
     let collect = t.elapsed().as_secs_f64();
-    let stats = agent.stats().clone();
-    let abmdp = agent.explore_abmdp();
-    let map = abmdp.map();
-    let describe = |id| map.describe(id);
-    let behaviours = abmdp.behaviours();
-    let candidates = |x: &AbstractState| behaviours.candidates(x);
+    let stats = agent
+        .transition_stats()
+        .context("MEAD keeps its transitions")?
+        .clone();
+    let abmdp = agent.eval_abmdp();
+    let describe = |id| abmdp.describe(id);
+    let candidates = |x: &AbstractState| abmdp.candidates_of(x);
     println!(
         "data: {} frames, {} transitions, {} unique (X, b) pairs, collected in {collect:.1}s ({:.0} frames/s)",
         o.data_frames,
@@ -95,11 +115,9 @@ pub fn run(o: &Options) -> Result<()> {
     // Optimizer steps/s: a paper fit (weights reset, at least 2500 steps of the pair-table
     // form, batches of up to 2048 pairs) on the data, then `o.steps` more steps timed alone.
     let mut model = AttentionModel::new(
-        AttentionConfig::default(),
-        map.attributes().len(),
-        Arc::new(
-            HashedTextEmbedder::new(AttentionConfig::default().identity_dim).with_head_weight(3.0),
-        ),
+        model_config.clone(),
+        abmdp.attributes().len(),
+        model_config.text_embedder(),
     )?;
     let fit = model.fit(&stats, &describe, 1)?;
     let t = Instant::now();
@@ -114,7 +132,7 @@ pub fn run(o: &Options) -> Result<()> {
         seen.dedup();
         seen.into_iter().take(200).collect()
     };
-    let cand: Vec<Vec<Behaviour>> = states.iter().map(|s| behaviours.candidates(s)).collect();
+    let cand: Vec<Vec<Behaviour>> = states.iter().map(|s| abmdp.candidates_of(s)).collect();
     let mean_candidates = cand.iter().map(Vec::len).sum::<usize>() as f64 / cand.len() as f64;
     let compiled = model.compile();
     let burn_calls = states.len().min(50);
@@ -146,7 +164,7 @@ pub fn run(o: &Options) -> Result<()> {
     let states: Vec<AbstractState> = states
         .into_iter()
         .filter(|s| {
-            let c = behaviours.candidates(s);
+            let c = abmdp.candidates_of(s);
             compiled.success_probs(s, &c, &mut out);
             out.iter().any(|&p| p > 0.5)
         })
@@ -154,7 +172,7 @@ pub fn run(o: &Options) -> Result<()> {
     if states.is_empty() {
         bail!("no state of the data has a valid edge under the fitted model");
     }
-    let mut mcts = Mcts::new(MctsConfig::default(), 5);
+    let mut mcts = Mcts::new(mcts.clone(), 5);
     let t = Instant::now();
     let mut decisions = 0;
     while t.elapsed().as_secs_f64() < 2.0 {
@@ -168,13 +186,7 @@ pub fn run(o: &Options) -> Result<()> {
     let mut plans = 0;
     while t.elapsed().as_secs_f64() < 2.0 {
         for s in &states {
-            plan_to_goal(
-                &compiled,
-                &candidates,
-                s,
-                &task.goal,
-                &DijkstraConfig::default(),
-            );
+            plan_to_goal(&compiled, &candidates, s, &spec.goal, dijkstra);
             plans += 1;
         }
     }
@@ -186,7 +198,7 @@ pub fn run(o: &Options) -> Result<()> {
         fit.accuracy,
         fit.seconds,
         report.steps,
-        stats.len().min(2048),
+        stats.len().min(model_config.max_batch),
         stats.len(),
         report.vocabulary
     );
@@ -197,24 +209,17 @@ pub fn run(o: &Options) -> Result<()> {
         burn_per_call / compiled_per_call
     );
     println!(
-        "planner, on {} data states with a valid edge: MCTS {mcts_per_s:.0} decisions/s (16 simulations, depth 4), Dijkstra {dijkstra_per_s:.0} plans/s (at most 100 expansions)",
+        "planner, on {} data states with a valid edge: MCTS {mcts_per_s:.0} decisions/s, Dijkstra {dijkstra_per_s:.0} plans/s",
         states.len()
     );
 
     if o.run_frames > 0 {
         let out = std::env::temp_dir().join(format!("mead-bench-{}", std::process::id()));
-        let config = ExperimentConfig::from_str_with(
-            &format!(
-                "name = \"bench\"\ntask = \"minihack/freeze-wand\"\nseeds = [0]\n[agent]\ntotal_frames = {}\n",
-                o.run_frames
-            ),
-            "bench",
-            &[],
-        )?;
+        let mut config = defaults.clone();
+        config.agent.total_frames = o.run_frames;
         let opts = RunOptions {
-            out: out.clone(),
             existing: Existing::Restart,
-            progress: true,
+            ..RunOptions::new(&out)
         };
         let t = Instant::now();
         run_seed(&config, 0, &opts)?;
@@ -222,8 +227,10 @@ pub fn run(o: &Options) -> Result<()> {
         let metrics = std::fs::read_to_string(out.join("bench/0/metrics.jsonl"))?;
         let last = metrics.lines().last().unwrap_or_default().to_owned();
         println!(
-            "full run: {} exploration frames + 100 evaluation episodes per 2500 frames, paper settings: {wall:.0}s wall-clock ({:.1} min)\n  last round: {last}",
+            "full run: {} exploration frames + {} evaluation episodes per {} frames, the defaults: {wall:.0}s wall-clock ({:.1} min)\n  last round: {last}",
             o.run_frames,
+            config.agent.eval_episodes,
+            config.agent.frames_per_round,
             wall / 60.0
         );
         let _ = std::fs::remove_dir_all(&out);

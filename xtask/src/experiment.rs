@@ -143,9 +143,8 @@ pub fn run_one(args: &[String]) -> Result<()> {
         return Ok(());
     }
     let opts = RunOptions {
-        out: o.out.clone(),
         existing: o.existing,
-        progress: true,
+        ..RunOptions::new(&o.out)
     };
     run_seed(&config, seed, &opts)?;
     Ok(())

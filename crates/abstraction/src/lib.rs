@@ -32,31 +32,39 @@
 //! ```
 
 mod abmdp;
+mod abstract_env;
 mod behaviour;
+pub mod config;
 pub mod embedding;
 mod env;
 mod goal;
 mod item;
+mod learned;
 mod model;
 mod object_map;
+mod observed;
 mod policy_input;
 pub mod rng;
 mod state;
 mod stats;
 
 pub use abmdp::{AbMdp, AbMdpError, AbstractStep, DEFAULT_K};
+pub use abstract_env::AbstractEnv;
 pub use behaviour::{
     Behaviour, Change, other_attributes, single_item_behaviours, single_item_behaviours_with,
     two_item_behaviours, two_item_behaviours_with, up_to_two_changes_with,
 };
+pub use config::ConfigError;
 pub use embedding::{
     EmbeddingError, GloveEmbedder, GloveVectors, HashedTextEmbedder, IdentityEmbedder,
 };
 pub use env::{Env, EnvError, Step};
 pub use goal::Goal;
 pub use item::{Attribute, Identity, Item};
+pub use learned::{BehaviourPolicy, LearnedBehaviours, PolicyShapeError};
 pub use model::SuccessModel;
 pub use object_map::{Behaviours, ObjectMap};
+pub use observed::{Observed, ObservedEnv, ObservedStep};
 pub use policy_input::PolicyInput;
 pub use state::AbstractState;
 pub use stats::{Counts, DEFAULT_RHO_EPSILON, Entry, TransitionStats};

@@ -12,6 +12,9 @@ pub enum AgentError {
     /// A setting is out of range.
     #[error("bad agent configuration: {0}")]
     Config(String),
+    /// A config section holds a value out of range (the error names the key).
+    #[error("bad agent configuration: {0}")]
+    InvalidConfig(#[from] mead_abstraction::ConfigError),
     /// A state offered no behaviour at all.
     #[error("no candidate behaviour in state {0}")]
     NoCandidates(String),
@@ -28,5 +31,8 @@ pub enum AgentError {
     Ppo(#[from] mead_low_level::PpoError),
     /// The world model failed.
     #[error("world model: {0}")]
-    Model(String),
+    Model(#[from] mead_world_model::WorldModelError),
+    /// The agent keeps nothing it could save or load.
+    #[error("the {0} agent keeps no checkpoint")]
+    NoCheckpoint(&'static str),
 }

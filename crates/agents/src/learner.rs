@@ -1,5 +1,7 @@
 //! Learners: what turns the transition statistics into the success model the planners query.
 
+use std::path::Path;
+
 use mead_abstraction::{AbstractState, Identity, SuccessModel, TransitionStats};
 
 use crate::AgentError;
@@ -35,6 +37,19 @@ pub trait Learner {
 
     /// The current success model.
     fn model(&self) -> &dyn SuccessModel;
+
+    /// Saves the fitted model into the folder `dir` (a learner whose model is its data, like
+    /// the count model, saves nothing).
+    fn save(&self, dir: &Path) -> Result<(), AgentError> {
+        let _ = dir;
+        Ok(())
+    }
+
+    /// Replaces the model with the one saved in `dir`.
+    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
+        let _ = dir;
+        Err(AgentError::NoCheckpoint("this learner's"))
+    }
 }
 
 /// The fraction of recorded (X, b) pairs on which `model` agrees with ρ about success.

@@ -1,14 +1,87 @@
 //! The two learners of the paper: the discriminative attention model (MEAD) and the
 //! non-parametric count model it is compared with.
 
+use std::path::Path;
 use std::sync::Arc;
 
-use mead_abstraction::embedding::{HashedTextEmbedder, IdentityEmbedder};
-use mead_abstraction::{AbstractState, Identity, SuccessModel, TransitionStats};
+use mead_abstraction::config::{check_positive, check_probability};
+use mead_abstraction::embedding::IdentityEmbedder;
+use mead_abstraction::{AbstractState, ConfigError, Identity, SuccessModel, TransitionStats};
 use mead_world_model::{AttentionConfig, AttentionModel, CompiledModel, NonParametric};
+use serde::{Deserialize, Serialize};
 
-use crate::AgentError;
 use crate::learner::{FitSummary, Learner, accuracy};
+use crate::{AgentError, AgentsConfig};
+
+/// One kind of learner: its name in `[agent] model`, and how it is built.
+pub struct LearnerKind {
+    /// Its name.
+    pub name: &'static str,
+    /// One line on what it is.
+    pub about: &'static str,
+    /// Builds it from the config, for `num_attributes` attributes; `seed` draws its initial
+    /// weights.
+    pub build: fn(&AgentsConfig, usize, u64) -> Result<Box<dyn Learner>, AgentError>,
+}
+
+/// Every learner: a new one is a file in this crate and a line here.
+pub const LEARNERS: &[LearnerKind] = &[
+    LearnerKind {
+        name: "attention",
+        about: "the paper's discriminative attention model, `[model]`",
+        build: |config, num_attributes, seed| {
+            let learner = AttentionLearner::new(config.model.clone(), num_attributes, seed)?;
+            Ok(Box::new(learner))
+        },
+    },
+    LearnerKind {
+        name: "count",
+        about: "the non-parametric count model, `[count]`",
+        build: |config, _, _| Ok(Box::new(CountLearner::from_config(&config.count))),
+    },
+];
+
+/// The learner called `name`; the error (key `model`) lists the known ones.
+pub fn learner_kind(name: &str) -> Result<&'static LearnerKind, ConfigError> {
+    LEARNERS.iter().find(|k| k.name == name).ok_or_else(|| {
+        let known: Vec<String> = LEARNERS
+            .iter()
+            .map(|k| format!("{:?} ({})", k.name, k.about))
+            .collect();
+        ConfigError::new(
+            "model",
+            format!("{name:?} is not a learner; known: {}", known.join(", ")),
+        )
+    })
+}
+
+/// The count model's settings (`[count]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CountConfig {
+    /// ε of ρ = (successes + ε) / (total + 2ε) (10⁻³).
+    pub rho_epsilon: f64,
+    /// f(X, b) of a pair never seen: 0 (the default) is no edge, as in the tabular attribute
+    /// planner of Zhang et al. (2018); 0.5 is what the ε-smoothing alone gives (optimistic).
+    pub unseen: f64,
+}
+
+impl Default for CountConfig {
+    fn default() -> Self {
+        Self {
+            rho_epsilon: mead_abstraction::DEFAULT_RHO_EPSILON,
+            unseen: 0.0,
+        }
+    }
+}
+
+impl CountConfig {
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_positive("rho_epsilon", self.rho_epsilon, 1.0)?;
+        check_probability("unseen", self.unseen)
+    }
+}
 
 /// MEAD's learner: the attention model is refitted from scratch on all data after every
 /// collection, then compiled into plain-Rust tables for the planners.
@@ -20,14 +93,14 @@ pub struct AttentionLearner {
 
 impl AttentionLearner {
     /// A learner with `config`, for `num_attributes` attributes; identity embeddings come from
-    /// the items' descriptions (the deterministic text embedding); `seed` draws the weights
-    /// used before the first fit.
+    /// the items' descriptions (the deterministic text embedding, with the config's head
+    /// weight); `seed` draws the weights used before the first fit.
     pub fn new(
         config: AttentionConfig,
         num_attributes: usize,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        let embedder = Arc::new(HashedTextEmbedder::new(config.identity_dim));
+        let embedder = config.text_embedder();
         Self::with_embedder(config, num_attributes, seed, embedder)
     }
 
@@ -40,8 +113,7 @@ impl AttentionLearner {
         embedder: Arc<dyn IdentityEmbedder>,
     ) -> Result<Self, AgentError> {
         let rho_epsilon = config.rho_epsilon;
-        let mut model = AttentionModel::new(config, num_attributes, embedder)
-            .map_err(|e| AgentError::Model(e.to_string()))?;
+        let mut model = AttentionModel::new(config, num_attributes, embedder)?;
         model.reset(seed);
         let compiled = model.compile();
         Ok(Self {
@@ -80,10 +152,7 @@ impl Learner for AttentionLearner {
         describe: &dyn Fn(Identity) -> String,
         seed: u64,
     ) -> Result<FitSummary, AgentError> {
-        let report = self
-            .model
-            .fit(stats, describe, seed)
-            .map_err(|e| AgentError::Model(e.to_string()))?;
+        let report = self.model.fit(stats, describe, seed)?;
         self.compiled = self.model.compile();
         tracing::debug!(
             steps = report.steps,
@@ -106,6 +175,16 @@ impl Learner for AttentionLearner {
 
     fn model(&self) -> &dyn SuccessModel {
         &self.compiled
+    }
+
+    fn save(&self, dir: &Path) -> Result<(), AgentError> {
+        Ok(self.model.save(dir)?)
+    }
+
+    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
+        let embedder = Arc::clone(self.model.embedder());
+        *self = Self::from_model(AttentionModel::load(dir, embedder)?);
+        Ok(())
     }
 }
 
@@ -133,6 +212,11 @@ impl CountLearner {
         self.unseen = unseen;
         self.model = self.model.with_unseen(unseen);
         self
+    }
+
+    /// The learner `config` describes.
+    pub fn from_config(config: &CountConfig) -> Self {
+        Self::new(config.rho_epsilon).with_unseen(config.unseen)
     }
 }
 
@@ -172,5 +256,13 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
 
     fn model(&self) -> &dyn SuccessModel {
         (**self).model()
+    }
+
+    fn save(&self, dir: &Path) -> Result<(), AgentError> {
+        (**self).save(dir)
+    }
+
+    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
+        (**self).load(dir)
     }
 }

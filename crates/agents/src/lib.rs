@@ -29,8 +29,8 @@
 //!     episode_memory: 2.0,
 //! };
 //! let mut agent = MeadAgent::new(
-//!     task.make_abmdp(1, 8)?,
-//!     task.make_abmdp(2, 8)?,
+//!     task.build(&mead_envs::TaskOptions::new(1, 8))?,
+//!     task.build(&mead_envs::TaskOptions::new(2, 8))?,
 //!     CountLearner::new(1e-3),
 //!     config,
 //!     task.goal.clone(),
@@ -43,8 +43,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod config;
 mod error;
 mod explorer;
+mod kinds;
 mod learner;
 mod learners;
 mod mead;
@@ -52,14 +54,18 @@ mod memory;
 mod ppo_baseline;
 mod rounds;
 
+pub use config::{AgentSection, AgentsConfig};
 pub use error::AgentError;
 pub use explorer::{Explorer, ExplorerKind};
+pub use kinds::{AGENT_KINDS, AgentKind, BuildFn, agent_kind, build_agent};
 pub use learner::{FitSummary, Learner, accuracy};
-pub use learners::{AttentionLearner, CountLearner};
+pub use learners::{
+    AttentionLearner, CountConfig, CountLearner, LEARNERS, LearnerKind, learner_kind,
+};
 pub use mead::{
-    EvalEpisode, MAX_CONSECUTIVE_INTERRUPTIONS, MeadAgent, MeadConfig, RoundMetrics, RoundReport,
-    TraceStep,
+    EvalEpisode, MAX_CONSECUTIVE_INTERRUPTIONS, MODEL_DIR, MeadAgent, MeadConfig, RoundMetrics,
+    RoundReport, TraceStep,
 };
 pub use memory::{Corrected, EpisodeMemory};
-pub use ppo_baseline::{AbMdpLearningEnv, PpoAgent, PpoAgentConfig};
+pub use ppo_baseline::{AbMdpLearningEnv, PPO_DIR, PpoAgent, PpoAgentConfig, PpoBaselineConfig};
 pub use rounds::RoundAgent;

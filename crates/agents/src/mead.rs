@@ -5,17 +5,65 @@ use std::collections::BTreeSet;
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
 use mead_abstraction::{
-    AbMdp, AbMdpError, AbstractState, Attribute, Behaviour, Behaviours, Env, EnvError, Goal,
-    Identity, ObjectMap, TransitionStats,
+    AbMdpError, AbstractEnv, AbstractState, Attribute, Behaviour, EnvError, Goal, Identity,
+    SuccessModel, TransitionStats,
 };
 use mead_planners::{DijkstraConfig, Plan, plan_to_goal};
 use rand_chacha::rand_core::Rng as _;
 use serde::{Deserialize, Serialize};
 
-use crate::AgentError;
+use std::path::Path;
+
 use crate::explorer::{Explorer, ExplorerKind};
 use crate::learner::{FitSummary, Learner};
 use crate::memory::EpisodeMemory;
+use crate::{AgentError, AgentKind, AgentsConfig, RoundAgent, learner_kind};
+
+/// MEAD (paper §3): explore with count-based MCTS, fit `[agent] model`, plan with Dijkstra.
+pub(crate) const MEAD: AgentKind = AgentKind {
+    name: "mead",
+    about: "MEAD: MCTS exploration, a fitted success model, Dijkstra to the goal",
+    behaviour_seeds: explore_and_eval_seeds,
+    check: |_| Ok(()),
+    build: |config, abmdps, goal, seed| {
+        let explorer = ExplorerKind::Mcts(config.mcts.clone());
+        Ok(Box::new(build_mead(config, explorer, abmdps, goal, seed)?))
+    },
+};
+
+/// The behaviour seeds of MEAD's exploration and evaluation Ab-MDPs.
+pub(crate) fn explore_and_eval_seeds(_: &AgentsConfig, seed: u64) -> Vec<u64> {
+    let mut seeds = component_rng(seed, "behaviour-seeds");
+    vec![seeds.next_u64(), seeds.next_u64()]
+}
+
+/// The MEAD agent of `config` exploring with `explorer` on `[explore, eval]`.
+pub(crate) fn build_mead(
+    config: &AgentsConfig,
+    explorer: ExplorerKind,
+    abmdps: Vec<Box<dyn AbstractEnv>>,
+    goal: &Goal,
+    seed: u64,
+) -> Result<MeadAgent<Box<dyn AbstractEnv>, Box<dyn Learner>>, AgentError> {
+    let [explore, eval]: [Box<dyn AbstractEnv>; 2] = abmdps
+        .try_into()
+        .map_err(|_| AgentError::Config("MEAD runs on two Ab-MDPs".into()))?;
+    let num_attributes = explore.attributes().len();
+    let learner = (learner_kind(&config.agent.model)?.build)(config, num_attributes, seed)?;
+    let a = &config.agent;
+    let mead = MeadConfig {
+        total_frames: a.total_frames,
+        frames_per_round: a.frames_per_round,
+        eval_episodes: a.eval_episodes,
+        explorer,
+        dijkstra: config.dijkstra.clone(),
+        episode_memory: a.episode_memory,
+    };
+    MeadAgent::new(explore, eval, learner, mead, goal.clone(), seed)
+}
+
+/// The folder of a run that holds MEAD's fitted model.
+pub const MODEL_DIR: &str = "model";
 
 /// Episodes lost in a row (see [`EnvError::Interrupted`]) after which the agent stops: the
 /// environment is failing every time, not now and then.
@@ -127,10 +175,11 @@ pub struct TraceStep {
     pub outcome: mead_abstraction::AbstractStep,
 }
 
-/// The MEAD agent over any Ab-MDP, with any [`Learner`] and exploration strategy.
-pub struct MeadAgent<E, M, B, L> {
-    explore: AbMdp<E, M, B>,
-    eval: AbMdp<E, M, B>,
+/// The MEAD agent over any Ab-MDP ([`AbstractEnv`]: an `AbMdp`, or the `Box<dyn AbstractEnv>`
+/// a task registry builds), with any [`Learner`] and exploration strategy.
+pub struct MeadAgent<A, L> {
+    explore: A,
+    eval: A,
     learner: L,
     explorer: Explorer,
     config: MeadConfig,
@@ -152,18 +201,12 @@ pub struct MeadAgent<E, M, B, L> {
     round: u32,
 }
 
-impl<E, M, B, L> MeadAgent<E, M, B, L>
-where
-    E: Env,
-    M: ObjectMap<E::Obs>,
-    B: Behaviours<E::Obs>,
-    L: Learner,
-{
+impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
     /// An agent exploring in `explore` and evaluating in `eval` (two Ab-MDPs of the same task),
     /// planning to `goal`. Every random stream derives from `seed`.
     pub fn new(
-        explore: AbMdp<E, M, B>,
-        eval: AbMdp<E, M, B>,
+        explore: A,
+        eval: A,
         learner: L,
         config: MeadConfig,
         goal: Goal,
@@ -218,9 +261,19 @@ where
         &self.learner
     }
 
-    /// The exploration Ab-MDP (its object map names identities and attributes).
-    pub fn explore_abmdp(&self) -> &AbMdp<E, M, B> {
+    /// The learner, mutably (e.g. to load a saved model into it).
+    pub fn learner_mut(&mut self) -> &mut L {
+        &mut self.learner
+    }
+
+    /// The exploration Ab-MDP (it names identities and attributes).
+    pub fn explore_abmdp(&self) -> &A {
         &self.explore
+    }
+
+    /// The evaluation Ab-MDP.
+    pub fn eval_abmdp(&self) -> &A {
+        &self.eval
     }
 
     /// The abstract state the evaluation episodes start from, for a fresh seed (used to draw
@@ -299,10 +352,6 @@ where
         Ok(RoundReport { metrics, episodes })
     }
 
-    fn describe(map: &M) -> impl Fn(Identity) -> String + '_ {
-        move |id| map.describe(id)
-    }
-
     /// Explores until `budget` more frames are collected (finishing the abstract step that
     /// crosses it).
     ///
@@ -340,12 +389,9 @@ where
             self.explore.reset(seed)?;
         }
         let state = self.explore.state().clone();
-        {
-            let map = self.explore.map();
-            self.learner.prepare(&state, &Self::describe(map));
-        }
-        let behaviours = self.explore.behaviours();
-        let candidates = |x: &AbstractState| behaviours.candidates(x);
+        let explore = &self.explore;
+        self.learner.prepare(&state, &|id| explore.describe(id));
+        let candidates = |x: &AbstractState| explore.candidates_of(x);
         let Some(b) = self
             .explorer
             .choose(self.learner.model(), &candidates, &self.stats, &state)
@@ -389,9 +435,10 @@ where
     }
 
     fn fit(&mut self) -> Result<FitSummary, AgentError> {
-        let map = self.explore.map();
+        let explore = &self.explore;
         let seed = self.seed ^ (u64::from(self.round) << 32);
-        self.learner.fit(&self.stats, &Self::describe(map), seed)
+        self.learner
+            .fit(&self.stats, &|id| explore.describe(id), seed)
     }
 
     /// Evaluation: fresh episodes, Dijkstra to the goal after every abstract step. An episode
@@ -450,12 +497,9 @@ where
 
     /// Dijkstra's best plan from `state` to the goal under the episode-corrected model.
     fn plan(&mut self, state: &AbstractState) -> Option<Plan> {
-        {
-            let map = self.eval.map();
-            self.learner.prepare(state, &Self::describe(map));
-        }
-        let behaviours = self.eval.behaviours();
-        let candidates = |x: &AbstractState| behaviours.candidates(x);
+        let eval = &self.eval;
+        self.learner.prepare(state, &|id| eval.describe(id));
+        let candidates = |x: &AbstractState| eval.candidates_of(x);
         let model = self
             .memory
             .corrected(self.learner.model(), self.config.episode_memory);
@@ -479,11 +523,50 @@ where
             return Ok(b);
         }
         *unplanned += 1;
-        let all = self.eval.behaviours().candidates(state);
+        let all = self.eval.candidates_of(state);
         if all.is_empty() {
             return Err(AgentError::NoCandidates(state.to_string()));
         }
         Ok(all[below(&mut self.fallback, all.len() as u32) as usize])
+    }
+}
+
+impl<A: AbstractEnv, L: Learner> RoundAgent for MeadAgent<A, L> {
+    fn finished(&self) -> bool {
+        MeadAgent::finished(self)
+    }
+
+    fn run_round(&mut self) -> Result<RoundReport, AgentError> {
+        MeadAgent::run_round(self)
+    }
+
+    fn trace_episode(&mut self, seed: u64) -> Result<Vec<TraceStep>, AgentError> {
+        self.trace_eval_episode(seed)
+    }
+
+    fn eval_abmdp(&self) -> &dyn AbstractEnv {
+        &self.eval
+    }
+
+    fn sample_starts(&mut self, n: usize) -> Result<Vec<AbstractState>, AgentError> {
+        (0..n).map(|_| self.sample_start()).collect()
+    }
+
+    fn world_model(&self) -> Option<&dyn SuccessModel> {
+        Some(self.learner.model())
+    }
+
+    fn transition_stats(&self) -> Option<&TransitionStats> {
+        Some(&self.stats)
+    }
+
+    /// Saves the fitted model into `dir/model/` (nothing for the count model).
+    fn save(&self, dir: &Path) -> Result<(), AgentError> {
+        self.learner.save(&dir.join(MODEL_DIR))
+    }
+
+    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
+        self.learner.load(&dir.join(MODEL_DIR))
     }
 }
 

@@ -20,23 +20,132 @@
 //! [`RoundReport`] as MEAD.
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
 use std::sync::Arc;
 
-use mead_abstraction::embedding::IdentityEmbedder;
+use mead_abstraction::config::{check_count, check_positive};
+use mead_abstraction::embedding::{HashedTextEmbedder, IdentityEmbedder};
 use mead_abstraction::rng::{ComponentRng, component_rng};
 use mead_abstraction::{
-    AbMdp, AbMdpError, AbstractStep, Attribute, Behaviour, Behaviours, Env, EnvError, Identity,
-    Item, ObjectMap,
+    AbMdpError, AbstractEnv, AbstractState, AbstractStep, Attribute, Behaviour, ConfigError,
+    EnvError, Goal, Identity, Item,
 };
-use mead_low_level::{LearningEnv, Network, Outcome, Ppo, PpoConfig, SyncVecEnv, TrainingSession};
+use mead_low_level::{
+    LearningEnv, Network, Outcome, Ppo, PpoConfig, PpoError, SetAttentionConfig, SyncVecEnv,
+    TrainingSession,
+};
 use rand_chacha::rand_core::Rng as _;
+use serde::{Deserialize, Serialize};
 
-use crate::{AgentError, EvalEpisode, RoundAgent, RoundMetrics, RoundReport};
+use crate::{AgentError, AgentKind, EvalEpisode, RoundAgent, RoundMetrics, RoundReport, TraceStep};
 
-/// An [`AbMdp`] as a [`LearningEnv`] (see the [module docs](self) for the encoding), counting
-/// the frames, transitions and episodes it runs.
-pub struct AbMdpLearningEnv<E, M, B> {
-    abmdp: AbMdp<E, M, B>,
+/// The folder of a run that holds the PPO baseline's trained learner.
+pub const PPO_DIR: &str = "ppo";
+
+/// The PPO baseline's settings (`[ppo]`); `Default` is this project's (the paper used
+/// Sample Factory's APPO: 2 workers × 10 envs, rollout 128, Adam lr 1e-4, batch 4096).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoBaselineConfig {
+    /// Environment copies trained on together, each its own Ab-MDP (16).
+    pub num_envs: usize,
+    /// Width of the identity embedding: the hashed text embedding of the item's description
+    /// (32).
+    pub identity_dim: usize,
+    /// Weight of a description's last word in that embedding (3, as `[model]`'s).
+    pub identity_head_weight: f64,
+    /// Evaluate greedily (true) or by sampling the policy (false, the default: what PPO
+    /// optimises and what the paper's training curves show).
+    pub eval_greedy: bool,
+    /// The learner; its network must be the set-attention encoder, whose `slots` are the
+    /// observation's item slots (16: a state with more items stops the run with an error).
+    pub learner: PpoConfig,
+}
+
+impl Default for PpoBaselineConfig {
+    fn default() -> Self {
+        Self {
+            num_envs: 16,
+            identity_dim: 32,
+            identity_head_weight: 3.0,
+            eval_greedy: false,
+            learner: PpoConfig {
+                learning_rate: 5e-4,
+                network: Network::SetAttention(SetAttentionConfig::default()),
+                ..PpoConfig::default()
+            },
+        }
+    }
+}
+
+impl PpoBaselineConfig {
+    /// Checks every field's range, and the learner's (keys under `learner.`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_count("num_envs", self.num_envs as u64, 1, 1024)?;
+        check_count("identity_dim", self.identity_dim as u64, 1, 8192)?;
+        check_positive("identity_head_weight", self.identity_head_weight, 1e6)?;
+        if !matches!(self.learner.network, Network::SetAttention(_)) {
+            return Err(ConfigError::new(
+                "learner.network",
+                "must be `set_attention`: the baseline observes the state as a set of item slots",
+            ));
+        }
+        match self.learner.validate_for(self.num_envs) {
+            Ok(()) => Ok(()),
+            Err(PpoError::InvalidConfig(e)) => Err(e.within("learner")),
+            Err(e) => Err(ConfigError::new("num_envs", e.to_string())),
+        }
+    }
+
+    /// The item slots of the observation.
+    pub fn max_items(&self) -> usize {
+        match &self.learner.network {
+            Network::SetAttention(set) => set.slots,
+            Network::Mlp => 0,
+        }
+    }
+}
+
+/// The PPO baseline on the Ab-MDP.
+pub(crate) const PPO: AgentKind = AgentKind {
+    name: "ppo",
+    about: "the paper's model-free baseline, PPO on the Ab-MDP, `[ppo]`",
+    behaviour_seeds: |config, seed| {
+        // The evaluation Ab-MDP, then one per training copy.
+        let mut seeds = component_rng(seed, "ppo-baseline/behaviour-seeds");
+        (0..=config.ppo.num_envs)
+            .map(|_| seeds.next_u64())
+            .collect()
+    },
+    check: |_| Ok(()),
+    build: |config, mut abmdps, _goal: &Goal, seed| {
+        let eval = abmdps.remove(0);
+        let p = &config.ppo;
+        let agent_config = PpoAgentConfig {
+            total_frames: config.agent.total_frames,
+            frames_per_round: config.agent.frames_per_round,
+            eval_episodes: config.agent.eval_episodes,
+            eval_greedy: p.eval_greedy,
+            max_items: p.max_items(),
+            ppo: p.learner.clone(),
+        };
+        let embedder = Arc::new(
+            HashedTextEmbedder::new(p.identity_dim).with_head_weight(p.identity_head_weight),
+        );
+        Ok(Box::new(PpoAgent::new(
+            abmdps,
+            eval,
+            embedder,
+            agent_config,
+            seed,
+        )?))
+    },
+};
+
+/// An Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`] (see the [module docs](self) for the
+/// encoding), counting the frames, transitions and episodes it runs.
+pub struct AbMdpLearningEnv<A> {
+    abmdp: A,
     embedder: Arc<dyn IdentityEmbedder>,
     /// Identity embeddings, computed once per identity from the map's description.
     embeddings: BTreeMap<Identity, Vec<f32>>,
@@ -67,20 +176,15 @@ fn baseline_error(context: String, reason: String) -> EnvError {
     }
 }
 
-impl<E, M, B> AbMdpLearningEnv<E, M, B>
-where
-    E: Env,
-    M: ObjectMap<E::Obs>,
-    B: Behaviours<E::Obs>,
-{
+impl<A: AbstractEnv> AbMdpLearningEnv<A> {
     /// Wraps `abmdp`, embedding identities with `embedder`, for states of at most `max_items`
     /// items.
     pub fn new(
-        abmdp: AbMdp<E, M, B>,
+        abmdp: A,
         embedder: Arc<dyn IdentityEmbedder>,
         max_items: usize,
     ) -> Result<Self, AgentError> {
-        let num_attributes = abmdp.map().attributes().len();
+        let num_attributes = abmdp.attributes().len();
         if max_items == 0 || num_attributes == 0 || embedder.dim() == 0 {
             return Err(AgentError::Config(format!(
                 "the PPO baseline needs max_items, attributes and an embedding width ≥ 1 (got {max_items}, {num_attributes}, {})",
@@ -137,7 +241,7 @@ where
     }
 
     /// The wrapped Ab-MDP.
-    pub fn abmdp(&self) -> &AbMdp<E, M, B> {
+    pub fn abmdp(&self) -> &A {
         &self.abmdp
     }
 
@@ -177,7 +281,7 @@ where
         mask.fill(false);
         for (slot, item) in items.iter().enumerate() {
             if !self.embeddings.contains_key(&item.identity) {
-                let description = self.abmdp.map().describe(item.identity);
+                let description = self.abmdp.describe(item.identity);
                 self.embeddings
                     .insert(item.identity, self.embedder.embed(&description));
             }
@@ -200,12 +304,7 @@ where
     }
 }
 
-impl<E, M, B> LearningEnv for AbMdpLearningEnv<E, M, B>
-where
-    E: Env,
-    M: ObjectMap<E::Obs>,
-    B: Behaviours<E::Obs>,
-{
+impl<A: AbstractEnv> LearningEnv for AbMdpLearningEnv<A> {
     fn obs_dim(&self) -> usize {
         self.max_items * self.item_dim()
     }
@@ -272,11 +371,11 @@ pub struct PpoAgentConfig {
 }
 
 /// PPO on the Ab-MDP, trained on `num_envs` copies and evaluated on a separate one.
-pub struct PpoAgent<E, M, B> {
+pub struct PpoAgent<A> {
     ppo: Ppo,
-    train: SyncVecEnv<AbMdpLearningEnv<E, M, B>>,
+    train: SyncVecEnv<AbMdpLearningEnv<A>>,
     session: TrainingSession,
-    eval: AbMdpLearningEnv<E, M, B>,
+    eval: AbMdpLearningEnv<A>,
     config: PpoAgentConfig,
     eval_seeds: ComponentRng,
     eval_actions: ComponentRng,
@@ -284,18 +383,13 @@ pub struct PpoAgent<E, M, B> {
     round: u32,
 }
 
-impl<E, M, B> PpoAgent<E, M, B>
-where
-    E: Env,
-    M: ObjectMap<E::Obs>,
-    B: Behaviours<E::Obs>,
-{
+impl<A: AbstractEnv> PpoAgent<A> {
     /// An agent training on `train` (one Ab-MDP per PPO copy, at least one) and evaluating
     /// on `eval`, embedding identities with `embedder`; every random stream derives from
     /// `seed`.
     pub fn new(
-        train: Vec<AbMdp<E, M, B>>,
-        eval: AbMdp<E, M, B>,
+        train: Vec<A>,
+        eval: A,
         embedder: Arc<dyn IdentityEmbedder>,
         config: PpoAgentConfig,
         seed: u64,
@@ -348,12 +442,17 @@ where
     }
 
     /// The evaluation environment (its object map names identities and attributes).
-    pub fn eval_env(&self) -> &AbMdpLearningEnv<E, M, B> {
+    pub fn eval_env(&self) -> &AbMdpLearningEnv<A> {
         &self.eval
     }
 
-    /// One evaluation episode from `seed`.
-    fn eval_episode(&mut self, seed: u64) -> Result<EvalEpisode, AgentError> {
+    /// One evaluation episode from `seed`, every abstract step recorded into `trace` if
+    /// given.
+    fn eval_episode(
+        &mut self,
+        seed: u64,
+        mut trace: Option<&mut Vec<TraceStep>>,
+    ) -> Result<EvalEpisode, AgentError> {
         let (d, a) = (self.eval.obs_dim(), self.eval.num_actions());
         let (mut obs, mut mask) = (vec![0.0; d], vec![false; a]);
         self.eval
@@ -367,10 +466,20 @@ where
                 self.ppo
                     .sample_actions(&obs, &mask, &mut self.eval_actions)?[0]
             };
+            let state = self.eval.abmdp().state().clone();
+            let behaviour = self.eval.behaviour(action);
             self.eval
                 .step(action, &mut obs, &mut mask)
                 .map_err(AbMdpError::from)?;
             let out = self.eval.last_step().expect("a step was taken");
+            if let (Some(trace), Some(behaviour)) = (trace.as_deref_mut(), behaviour) {
+                trace.push(TraceStep {
+                    state,
+                    plan: None,
+                    behaviour,
+                    outcome: out.clone(),
+                });
+            }
             ep.ret += out.reward;
             ep.frames += out.frames;
             ep.abstract_steps += 1;
@@ -383,14 +492,39 @@ where
     }
 }
 
-impl<E, M, B> RoundAgent for PpoAgent<E, M, B>
-where
-    E: Env,
-    M: ObjectMap<E::Obs>,
-    B: Behaviours<E::Obs>,
-{
+impl<A: AbstractEnv> RoundAgent for PpoAgent<A> {
     fn finished(&self) -> bool {
         self.frames() >= self.config.total_frames
+    }
+
+    fn trace_episode(&mut self, seed: u64) -> Result<Vec<TraceStep>, AgentError> {
+        let mut steps = Vec::new();
+        self.eval_episode(seed, Some(&mut steps))?;
+        Ok(steps)
+    }
+
+    fn eval_abmdp(&self) -> &dyn AbstractEnv {
+        self.eval.abmdp()
+    }
+
+    fn sample_starts(&mut self, n: usize) -> Result<Vec<AbstractState>, AgentError> {
+        (0..n)
+            .map(|_| {
+                let seed = self.eval_seeds.next_u64();
+                Ok(self.eval.abmdp.reset(seed)?.clone())
+            })
+            .collect()
+    }
+
+    /// Saves the trained learner into `dir/ppo/`.
+    fn save(&self, dir: &Path) -> Result<(), AgentError> {
+        Ok(self.ppo.save(dir.join(PPO_DIR))?)
+    }
+
+    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
+        let seed = self.ppo.seed();
+        self.ppo = Ppo::load(dir.join(PPO_DIR), seed)?;
+        Ok(())
     }
 
     /// One round: PPO updates until `frames_per_round` more frames (or the total) are
@@ -419,7 +553,7 @@ where
         let mut episodes = Vec::with_capacity(self.config.eval_episodes);
         for _ in 0..self.config.eval_episodes {
             let seed = self.eval_seeds.next_u64();
-            let ep = self.eval_episode(seed)?;
+            let ep = self.eval_episode(seed, None)?;
             self.eval_frames += u64::from(ep.frames);
             episodes.push(ep);
         }
@@ -448,22 +582,16 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mead_abstraction::embedding::HashedTextEmbedder;
 
     const EMB: usize = 4;
 
-    fn wrap<E, M, B>(abmdp: AbMdp<E, M, B>, max_items: usize) -> AbMdpLearningEnv<E, M, B>
-    where
-        E: Env,
-        M: ObjectMap<E::Obs>,
-        B: Behaviours<E::Obs>,
-    {
+    fn wrap<A: AbstractEnv>(abmdp: A, max_items: usize) -> AbMdpLearningEnv<A> {
         AbMdpLearningEnv::new(abmdp, Arc::new(HashedTextEmbedder::new(EMB)), max_items).unwrap()
     }
 
-    fn freeze_wand() -> mead_envs::registry::MiniHackAbMdp {
+    fn freeze_wand() -> Box<dyn AbstractEnv> {
         let task = mead_envs::lookup("minihack/freeze-wand").unwrap();
-        task.make_abmdp(1, 8).unwrap()
+        task.build(&mead_envs::TaskOptions::new(1, 8)).unwrap()
     }
 
     #[test]

@@ -1,30 +1,45 @@
 //! [`RoundAgent`]: what the experiment runner drives, round by round, whatever the agent.
 
-use mead_abstraction::{Behaviours, Env, ObjectMap};
+use std::path::Path;
 
-use crate::{AgentError, Learner, MeadAgent, RoundReport};
+use mead_abstraction::{AbstractEnv, AbstractState, SuccessModel, TransitionStats};
 
-/// An agent that learns in rounds, each ending with an evaluation (MEAD, the PPO baseline).
+use crate::{AgentError, RoundReport, TraceStep};
+
+/// An agent that learns in rounds, each ending with an evaluation (MEAD, the PPO baseline,
+/// ...); what [`build_agent`](crate::build_agent) returns.
 pub trait RoundAgent {
     /// Whether the frame budget is spent.
     fn finished(&self) -> bool;
 
     /// One round: learn from more frames, then evaluate.
     fn run_round(&mut self) -> Result<RoundReport, AgentError>;
-}
 
-impl<E, M, B, L> RoundAgent for MeadAgent<E, M, B, L>
-where
-    E: Env,
-    M: ObjectMap<E::Obs>,
-    B: Behaviours<E::Obs>,
-    L: Learner,
-{
-    fn finished(&self) -> bool {
-        MeadAgent::finished(self)
+    /// Plays one evaluation episode from `seed` and returns every abstract step (with the
+    /// plan behind it, for a planning agent), for inspection; no counter is touched.
+    fn trace_episode(&mut self, seed: u64) -> Result<Vec<TraceStep>, AgentError>;
+
+    /// The Ab-MDP the agent is evaluated in (it names identities and attributes, and gives
+    /// the candidates of any state).
+    fn eval_abmdp(&self) -> &dyn AbstractEnv;
+
+    /// `n` fresh evaluation start states (for drawing the learned world graph).
+    fn sample_starts(&mut self, n: usize) -> Result<Vec<AbstractState>, AgentError>;
+
+    /// The success model the agent plans with; `None` for a model-free agent.
+    fn world_model(&self) -> Option<&dyn SuccessModel> {
+        None
     }
 
-    fn run_round(&mut self) -> Result<RoundReport, AgentError> {
-        MeadAgent::run_round(self)
+    /// The abstract transitions a model-based agent has collected (its model's data); `None`
+    /// for a model-free agent.
+    fn transition_stats(&self) -> Option<&TransitionStats> {
+        None
     }
+
+    /// Saves what the agent learned into sub-folders of the run folder `dir`.
+    fn save(&self, dir: &Path) -> Result<(), AgentError>;
+
+    /// Takes back what an earlier [`save`](Self::save) into `dir` holds.
+    fn load(&mut self, dir: &Path) -> Result<(), AgentError>;
 }

@@ -91,11 +91,7 @@ fn abmdp(env: Flaky, seed: u64) -> FlakyAbMdp {
     .unwrap()
 }
 
-fn agent(
-    explore: Flaky,
-    eval: Flaky,
-    frames: u64,
-) -> MeadAgent<Flaky, MiniHackMap, MiniHackBehaviours, CountLearner> {
+fn agent(explore: Flaky, eval: Flaky, frames: u64) -> MeadAgent<FlakyAbMdp, CountLearner> {
     let config = MeadConfig {
         total_frames: frames,
         frames_per_round: 2500,

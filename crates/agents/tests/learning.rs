@@ -17,8 +17,8 @@ fn learn(learner: impl Learner, frames: u64) -> Vec<f64> {
         episode_memory: 2.0,
     };
     let mut agent = MeadAgent::new(
-        task.make_abmdp(11, 8).unwrap(),
-        task.make_abmdp(12, 8).unwrap(),
+        task.build(&mead_envs::TaskOptions::new(11, 8)).unwrap(),
+        task.build(&mead_envs::TaskOptions::new(12, 8)).unwrap(),
         learner,
         config,
         task.goal.clone(),

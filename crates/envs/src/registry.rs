@@ -1,53 +1,121 @@
 //! The task registry: task ids (`minihack/freeze-wand`, `crafting/2-steps`, ...) with their
-//! low-level environment, their abstraction and their evaluation goal.
+//! low-level environment and evaluation goal, and the one builder that turns a task into its
+//! Ab-MDP ([`TaskSpec::build`]), whatever the environment family.
 
-use mead_abstraction::{AbMdp, AbMdpError, Attribute, Goal, Identity, Item};
+use std::fmt;
+use std::sync::Arc;
+
+use mead_abstraction::{
+    AbMdp, AbMdpError, AbstractEnv, Attribute, BehaviourPolicy, Goal, Identity, Item,
+    LearnedBehaviours, ObjectMap, Observed, ObservedEnv, PolicyShapeError,
+};
 use thiserror::Error;
 
-use crate::crafting::{CraftingAbMdp, CraftingTask};
+use crate::EnvConfig;
+use crate::crafting::{CraftingTask, CraftingWorldTask, TaskFileError, make_world_abmdp};
 use crate::minihack::behaviours::MiniHackBehaviours;
 use crate::minihack::glyphs::AGENT;
 use crate::minihack::map::{MiniHackMap, attr};
 use crate::minihack::nle::{BridgeError, NleConfig, NleEnv};
-use crate::minihack::{LiteEnv, MiniHackEnv, Task};
+use crate::minihack::{LiteEnv, MiniHackEnv, MiniHackPolicyInput, NleObs, Task};
 
-/// The low-level environment of a registered task.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The id of a crafting world of your own: `[env] spawn_file` names its task file.
+pub const CUSTOM_CRAFTING: &str = "crafting/custom";
+
+/// The low-level environment of a task.
+#[derive(Clone, Debug)]
 #[non_exhaustive]
 pub enum EnvKind {
     /// The pure-Rust MiniHack port.
     MiniHackLite(Task),
     /// The real MiniHack through the Python bridge.
     MiniHackReal(Task),
-    /// The 2D crafting game.
-    Crafting(CraftingTask),
+    /// The 2D crafting game on a world read from a task file.
+    Crafting(Arc<CraftingWorldTask>),
 }
 
-/// The abstraction (object map M and behaviours π_b) of a registered task.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum AbstractionKind {
-    /// The hand-crafted MiniHack map and the scripted behaviours.
-    MiniHackScripted,
-    /// The crafting item set and attributes (spec §10) and the scripted behaviours (§11).
-    CraftingScripted,
-}
-
-/// One registered task.
-#[derive(Clone, Debug, PartialEq)]
+/// One task.
+#[derive(Clone, Debug)]
 pub struct TaskSpec {
     /// The id, e.g. `minihack/freeze-wand`.
     pub id: String,
     /// The low-level environment.
     pub env: EnvKind,
-    /// The abstraction.
-    pub abstraction: AbstractionKind,
     /// The goal that evaluation plans to (success itself is the environment's reward).
     pub goal: Goal,
 }
 
-/// A MiniHack task (lite or real) wrapped as an Ab-MDP with the hand-crafted abstraction.
-pub type MiniHackAbMdp = AbMdp<MiniHackEnv, MiniHackMap, MiniHackBehaviours>;
+/// Where the behaviours' low-level policies come from.
+#[derive(Clone, Default)]
+pub enum BehaviourSource {
+    /// The environment family's scripted behaviours (the default).
+    #[default]
+    Scripted,
+    /// One learned goal-conditioned policy π(s, b) over the family's policy input.
+    Learned {
+        /// The policy.
+        policy: Arc<dyn BehaviourPolicy>,
+        /// Take its most probable action (else sample one).
+        greedy: bool,
+        /// The policy input's crop radius (MiniHack), as the policy was trained with.
+        radius: u32,
+    },
+}
+
+impl fmt::Debug for BehaviourSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BehaviourSource::Scripted => f.write_str("Scripted"),
+            BehaviourSource::Learned { greedy, radius, .. } => f
+                .debug_struct("Learned")
+                .field("greedy", greedy)
+                .field("radius", radius)
+                .finish_non_exhaustive(),
+        }
+    }
+}
+
+/// How [`TaskSpec::build`] builds an Ab-MDP.
+#[derive(Clone, Debug)]
+pub struct TaskOptions {
+    /// Seeds the behaviours' random stream.
+    pub behaviour_seed: u64,
+    /// The max-k Ab-MDP's unchanged-steps limit (paper: 8).
+    pub k: u32,
+    /// Items one behaviour changes: 1 (the paper's) or 2 (crafting only).
+    pub behaviour_items: u8,
+    /// The real game's bridge settings.
+    pub bridge: NleConfig,
+    /// Scripted or learned behaviours.
+    pub behaviours: BehaviourSource,
+}
+
+impl TaskOptions {
+    /// Scripted single-item behaviours seeded by `behaviour_seed`, limit `k`, the default
+    /// bridge.
+    pub fn new(behaviour_seed: u64, k: u32) -> Self {
+        Self {
+            behaviour_seed,
+            k,
+            behaviour_items: 1,
+            bridge: NleConfig::default(),
+            behaviours: BehaviourSource::Scripted,
+        }
+    }
+
+    /// The same options with `env`'s behaviour items and bridge settings.
+    pub fn with_env(mut self, env: &EnvConfig) -> Self {
+        self.behaviour_items = env.behaviour_items;
+        self.bridge = env.bridge();
+        self
+    }
+
+    /// The same options on `behaviours`.
+    pub fn with_behaviours(mut self, behaviours: BehaviourSource) -> Self {
+        self.behaviours = behaviours;
+        self
+    }
+}
 
 /// Why the registry refused.
 #[derive(Debug, Error)]
@@ -67,24 +135,36 @@ pub enum RegistryError {
     /// The real game could not be started.
     #[error("starting the real MiniHack: {0}")]
     Bridge(#[from] BridgeError),
-    /// The task is not of the family the call builds.
-    #[error("task {id:?} is not a {family} task")]
-    WrongFamily {
+    /// A crafting task file could not be used.
+    #[error("crafting task file: {0}")]
+    TaskFile(#[from] TaskFileError),
+    /// `[env] spawn_file` does not fit the task id.
+    #[error("task {id:?}: {why}")]
+    SpawnFile {
         /// The task id.
         id: String,
-        /// The family the call builds.
-        family: &'static str,
+        /// What is wrong.
+        why: String,
     },
-    /// Behaviours may change one or two items, nothing else.
-    #[error(
-        "task {id:?}: behaviours change 1 or 2 items (paper App. \"Multi-Item Behaviours\"), not {items}"
-    )]
+    /// The task has no behaviours of that many items.
+    #[error("task {id:?}: {why}")]
     BehaviourItems {
         /// The task id.
         id: String,
-        /// The refused number of items.
-        items: u8,
+        /// What is wrong.
+        why: String,
     },
+    /// The task cannot run on learned behaviours.
+    #[error("task {id:?} has no learned behaviours: {why}")]
+    LearnedBehaviours {
+        /// The task id.
+        id: String,
+        /// Why not.
+        why: String,
+    },
+    /// The learned policy does not fit the task.
+    #[error(transparent)]
+    Policy(#[from] PolicyShapeError),
 }
 
 fn agent(attribute: Attribute) -> Goal {
@@ -102,31 +182,35 @@ fn minihack_goal(task: Task) -> Goal {
     }
 }
 
+fn crafting(id: String, task: CraftingWorldTask) -> TaskSpec {
+    TaskSpec {
+        id,
+        goal: task.goal(),
+        env: EnvKind::Crafting(Arc::new(task)),
+    }
+}
+
 /// Every registered task, in a fixed order: `minihack/<task>` (the lite port),
 /// `minihack-real/<task>` (the real game through the bridge), then `crafting/<task>`.
+/// ([`CUSTOM_CRAFTING`] is resolved from a task file by [`resolve`].)
 pub fn tasks() -> Vec<TaskSpec> {
     let lite = Task::ALL.into_iter().map(|task| TaskSpec {
         id: format!("minihack/{}", task.slug()),
         env: EnvKind::MiniHackLite(task),
-        abstraction: AbstractionKind::MiniHackScripted,
         goal: minihack_goal(task),
     });
     let real = Task::ALL.into_iter().map(|task| TaskSpec {
         id: format!("minihack-real/{}", task.slug()),
         env: EnvKind::MiniHackReal(task),
-        abstraction: AbstractionKind::MiniHackScripted,
         goal: minihack_goal(task),
     });
-    let crafting = CraftingTask::REGISTERED.into_iter().map(|task| TaskSpec {
-        id: format!("crafting/{}", task.slug()),
-        env: EnvKind::Crafting(task),
-        abstraction: AbstractionKind::CraftingScripted,
-        goal: task.goal(),
-    });
+    let crafting = CraftingTask::REGISTERED
+        .into_iter()
+        .map(|task| crafting(format!("crafting/{}", task.slug()), task.setup().clone()));
     lite.chain(real).chain(crafting).collect()
 }
 
-/// The task with this id.
+/// The registered task with this id.
 pub fn lookup(id: &str) -> Result<TaskSpec, RegistryError> {
     let all = tasks();
     match all.iter().position(|t| t.id == id) {
@@ -136,9 +220,35 @@ pub fn lookup(id: &str) -> Result<TaskSpec, RegistryError> {
             known: all
                 .iter()
                 .map(|t| t.id.as_str())
+                .chain([CUSTOM_CRAFTING])
                 .collect::<Vec<_>>()
                 .join(", "),
         }),
+    }
+}
+
+/// The task an experiment names: a registered id, or [`CUSTOM_CRAFTING`] with the task file
+/// (and recipe file) of `env`.
+pub fn resolve(id: &str, env: &EnvConfig) -> Result<TaskSpec, RegistryError> {
+    let refuse = |why: &str| RegistryError::SpawnFile {
+        id: id.to_owned(),
+        why: why.to_owned(),
+    };
+    match (id == CUSTOM_CRAFTING, &env.spawn_file) {
+        (true, Some(path)) => {
+            let task = CraftingWorldTask::load(path, env.recipes_file.as_deref())?;
+            Ok(crafting(id.to_owned(), task))
+        }
+        (true, None) => Err(refuse(
+            "a world of your own needs `env.spawn_file`, the path of its task file",
+        )),
+        (false, Some(_)) => Err(refuse(
+            "`env.spawn_file` names a world of your own, which runs as task = \"crafting/custom\"",
+        )),
+        (false, None) if env.recipes_file.is_some() => Err(refuse(
+            "`env.recipes_file` applies to task = \"crafting/custom\" only",
+        )),
+        (false, None) => lookup(id),
     }
 }
 
@@ -151,90 +261,103 @@ impl TaskSpec {
         }
     }
 
-    /// The crafting task behind this spec (`None` for another family).
-    pub fn crafting_task(&self) -> Option<CraftingTask> {
-        match self.env {
-            EnvKind::Crafting(task) => Some(task),
-            _ => None,
-        }
-    }
-
     /// Whether the task runs the real game.
     pub fn is_real(&self) -> bool {
         matches!(self.env, EnvKind::MiniHackReal(_))
     }
 
-    /// The task as an Ab-MDP: the environment, the object map, and the behaviours with their
-    /// random stream seeded from `behaviour_seed`; `k` is the unchanged-steps limit. A real
-    /// task starts its bridge with the default [`NleConfig`].
-    pub fn make_abmdp(&self, behaviour_seed: u64, k: u32) -> Result<MiniHackAbMdp, RegistryError> {
-        self.make_abmdp_with(behaviour_seed, k, &NleConfig::default())
-    }
-
-    /// As [`make_abmdp`](Self::make_abmdp), with the bridge settings of a real task.
-    pub fn make_abmdp_with(
-        &self,
-        behaviour_seed: u64,
-        k: u32,
-        bridge: &NleConfig,
-    ) -> Result<MiniHackAbMdp, RegistryError> {
-        let (env, map) = self.make_minihack_parts(bridge)?;
-        let task = self.minihack_task().expect("the parts were built");
-        Ok(AbMdp::new(
-            env,
-            map,
-            MiniHackBehaviours::new(task, behaviour_seed),
-            k,
-        )?)
-    }
-
-    /// A MiniHack task's low-level environment and object map, for behaviours of the
-    /// caller's choosing (learned ones, say); a real task starts its bridge with `bridge`.
-    pub fn make_minihack_parts(
-        &self,
-        bridge: &NleConfig,
-    ) -> Result<(MiniHackEnv, MiniHackMap), RegistryError> {
-        let task = self
-            .minihack_task()
-            .ok_or_else(|| RegistryError::WrongFamily {
-                id: self.id.clone(),
-                family: "MiniHack",
-            })?;
-        let env = match self.env {
-            EnvKind::MiniHackLite(_) => MiniHackEnv::Lite(Box::new(LiteEnv::new(task))),
-            _ => MiniHackEnv::Real(NleEnv::new(task, bridge.clone())?),
-        };
-        Ok((env, MiniHackMap::new(task)))
-    }
-
-    /// A crafting task as an Ab-MDP (spec §10–§11), the behaviours' random stream seeded from
-    /// `behaviour_seed`; `k` is the unchanged-steps limit, and each behaviour changes
-    /// `behaviour_items` items (1, the paper's default, or 2: App. "Multi-Item Behaviours").
-    pub fn make_crafting_abmdp(
-        &self,
-        behaviour_seed: u64,
-        k: u32,
-        behaviour_items: u8,
-    ) -> Result<CraftingAbMdp, RegistryError> {
-        let task = self
-            .crafting_task()
-            .ok_or_else(|| RegistryError::WrongFamily {
-                id: self.id.clone(),
-                family: "crafting",
-            })?;
+    /// Checks that the task has behaviours of `behaviour_items` items, and learned ones if
+    /// `learned`, before anything is built.
+    pub fn check(&self, behaviour_items: u8, learned: bool) -> Result<(), RegistryError> {
+        let id = self.id.clone();
         if !(1..=2).contains(&behaviour_items) {
             return Err(RegistryError::BehaviourItems {
-                id: self.id.clone(),
-                items: behaviour_items,
+                id,
+                why: format!(
+                    "behaviours change 1 or 2 items (paper App. \"Multi-Item Behaviours\"), not {behaviour_items}"
+                ),
             });
         }
-        Ok(crate::crafting::make_world_abmdp(
-            task.world(),
-            task.config(),
-            &task.abstraction(behaviour_items),
-            behaviour_seed,
-            k,
-        )?)
+        let crafting = matches!(self.env, EnvKind::Crafting(_));
+        if behaviour_items == 2 && !crafting {
+            return Err(RegistryError::BehaviourItems {
+                id,
+                why: "two-item behaviours are scripted for the crafting tasks only".into(),
+            });
+        }
+        if learned {
+            let why = match self.env {
+                EnvKind::MiniHackLite(_) => return Ok(()),
+                EnvKind::MiniHackReal(_) => {
+                    "behaviours are learned on the MiniHack-lite tasks (minihack/...) only"
+                }
+                EnvKind::Crafting(_) => "the crafting game has no policy input for them yet",
+            };
+            return Err(RegistryError::LearnedBehaviours {
+                id,
+                why: why.into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The task as an Ab-MDP: its environment (a real task starts its bridge), its object
+    /// map and the behaviours `options` name, seeded from `options.behaviour_seed`.
+    pub fn build(&self, options: &TaskOptions) -> Result<Box<dyn AbstractEnv>, RegistryError> {
+        let learned = matches!(options.behaviours, BehaviourSource::Learned { .. });
+        self.check(options.behaviour_items, learned)?;
+        let (seed, k) = (options.behaviour_seed, options.k);
+        let task = match &self.env {
+            EnvKind::Crafting(world) => {
+                let abstraction = world.abstraction(options.behaviour_items);
+                let abmdp =
+                    make_world_abmdp(world.world.clone(), world.config, &abstraction, seed, k)?;
+                return Ok(Box::new(abmdp));
+            }
+            EnvKind::MiniHackLite(task) | EnvKind::MiniHackReal(task) => *task,
+        };
+        let env = match self.env {
+            EnvKind::MiniHackLite(_) => MiniHackEnv::Lite(Box::new(LiteEnv::new(task))),
+            _ => MiniHackEnv::Real(NleEnv::new(task, options.bridge.clone())?),
+        };
+        let map = MiniHackMap::new(task);
+        Ok(match &options.behaviours {
+            BehaviourSource::Scripted => Box::new(AbMdp::new(
+                env,
+                map,
+                MiniHackBehaviours::new(task, seed),
+                k,
+            )?),
+            BehaviourSource::Learned {
+                policy,
+                greedy,
+                radius,
+            } => {
+                let input = Arc::new(MiniHackPolicyInput::with_radius(task, *radius as i32));
+                let attributes = map.attributes().len();
+                let behaviours = LearnedBehaviours::new::<NleObs>(
+                    Arc::clone(policy),
+                    input,
+                    task.actions().len(),
+                    attributes,
+                    *greedy,
+                    seed,
+                )?;
+                Box::new(AbMdp::new(env, map, behaviours, k)?)
+            }
+        })
+    }
+
+    /// The task's low-level environment seen through its object map, with its family's
+    /// policy input (crop radius `radius`): what behaviours are learned in.
+    pub fn observed(&self, radius: u32) -> Result<Box<dyn ObservedEnv>, RegistryError> {
+        self.check(1, true)?;
+        let task = self.minihack_task().expect("checked: a MiniHack-lite task");
+        Ok(Box::new(Observed::new(
+            LiteEnv::new(task),
+            MiniHackMap::new(task),
+            Arc::new(MiniHackPolicyInput::with_radius(task, radius as i32)),
+        )))
     }
 }
 
@@ -254,33 +377,63 @@ mod tests {
             Some(Task::Sandbox)
         );
         let crafting = lookup("crafting/3-steps").unwrap();
-        assert_eq!(crafting.crafting_task(), Some(CraftingTask::ThreeSteps));
+        assert!(matches!(crafting.env, EnvKind::Crafting(_)));
         assert_eq!(crafting.minihack_task(), None);
+        assert_eq!(crafting.goal, CraftingTask::ThreeSteps.goal());
     }
 
     #[test]
-    fn a_task_builds_only_as_its_own_family() {
-        let crafting = lookup("crafting/2-steps").unwrap();
-        let err = crafting.make_abmdp(0, 8).unwrap_err().to_string();
-        assert!(
-            err.contains("\"crafting/2-steps\" is not a MiniHack task"),
-            "{err}"
-        );
-        assert!(crafting.make_crafting_abmdp(0, 8, 1).is_ok());
-        assert!(crafting.make_crafting_abmdp(0, 8, 2).is_ok());
-        let err = crafting
-            .make_crafting_abmdp(0, 8, 3)
-            .unwrap_err()
+    fn one_builder_builds_every_family_and_refuses_what_a_task_lacks() {
+        let options = TaskOptions::new(0, 8);
+        for id in ["crafting/2-steps", "minihack/freeze-wand"] {
+            let mut abmdp = lookup(id).unwrap().build(&options).unwrap();
+            abmdp.reset(3).unwrap();
+            assert!(!abmdp.candidates().is_empty(), "{id}");
+        }
+        let two = TaskOptions {
+            behaviour_items: 2,
+            ..options.clone()
+        };
+        assert!(lookup("crafting/2-steps").unwrap().build(&two).is_ok());
+        let err = lookup("minihack/freeze-wand")
+            .unwrap()
+            .build(&two)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(err.contains("crafting tasks only"), "{err}");
+        let three = TaskOptions {
+            behaviour_items: 3,
+            ..options
+        };
+        let err = lookup("crafting/2-steps")
+            .unwrap()
+            .build(&three)
+            .err()
+            .unwrap()
             .to_string();
         assert!(
             err.contains("1 or 2 items") && err.contains("not 3"),
             "{err}"
         );
-        let minihack = lookup("minihack/freeze-wand").unwrap();
-        assert!(matches!(
-            minihack.make_crafting_abmdp(0, 8, 1),
-            Err(RegistryError::WrongFamily { .. })
-        ));
+        let err = lookup("crafting/2-steps")
+            .unwrap()
+            .check(1, true)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("no learned behaviours"), "{err}");
+        assert!(
+            lookup("minihack/freeze-wand")
+                .unwrap()
+                .check(1, true)
+                .is_ok()
+        );
+        assert!(
+            lookup("minihack-real/freeze-wand")
+                .unwrap()
+                .check(1, true)
+                .is_err()
+        );
     }
 
     #[test]
@@ -288,13 +441,34 @@ mod tests {
         let err = lookup("minihack/freez-wand").unwrap_err().to_string();
         assert!(err.contains("\"minihack/freez-wand\""), "{err}");
         assert!(err.contains("minihack/freeze-wand"), "{err}");
+        assert!(err.contains(CUSTOM_CRAFTING), "{err}");
+    }
+
+    #[test]
+    fn a_custom_world_needs_its_file_and_only_it_may_name_one() {
+        let env = EnvConfig::default();
+        let err = resolve(CUSTOM_CRAFTING, &env).unwrap_err().to_string();
+        assert!(err.contains("env.spawn_file"), "{err}");
+        let with_file = EnvConfig {
+            spawn_file: Some("gold.toml".into()),
+            ..EnvConfig::default()
+        };
+        let err = resolve("crafting/2-steps", &with_file)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("crafting/custom"), "{err}");
+        let err = resolve(CUSTOM_CRAFTING, &with_file)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("gold.toml"), "{err}");
+        assert!(resolve("crafting/2-steps", &env).is_ok());
     }
 
     #[test]
     fn zero_k_is_refused() {
         let spec = lookup("minihack/freeze-wand").unwrap();
         assert!(matches!(
-            spec.make_abmdp(0, 0),
+            spec.build(&TaskOptions::new(0, 0)),
             Err(RegistryError::AbMdp(AbMdpError::ZeroK))
         ));
     }

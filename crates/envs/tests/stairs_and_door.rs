@@ -5,13 +5,14 @@
 use mead_abstraction::{
     AbstractState, Attribute, Behaviour, Behaviours, Change, Env, Item, ObjectMap,
 };
-use mead_envs::crafting::{CraftingAbMdp, CraftingTask, attr, map};
+use mead_envs::crafting::{CraftingAbMdp, CraftingTask, attr, make_world_abmdp, map};
 
 const K: u32 = 8;
 
 fn abmdp(behaviour_items: u8, seed: u64) -> CraftingAbMdp {
-    let spec = mead_envs::lookup("crafting/stairs-and-door").unwrap();
-    spec.make_crafting_abmdp(seed, K, behaviour_items).unwrap()
+    let task = CraftingTask::StairsAndDoor;
+    let abstraction = task.abstraction(behaviour_items);
+    make_world_abmdp(task.world(), task.config(), &abstraction, seed, K).unwrap()
 }
 
 /// The change "`delta` more of `name`" (0 keeps it) of the item in `state`.

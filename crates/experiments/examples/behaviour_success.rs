@@ -6,9 +6,8 @@
 
 use std::collections::BTreeMap;
 
-use mead_abstraction::ObjectMap;
 use mead_abstraction::rng::{below, component_rng};
-use mead_envs::minihack::{Task, glyphs};
+use mead_envs::minihack::Task;
 
 mod lite_behaviours;
 
@@ -40,14 +39,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 fn tally(mut abmdp: LiteAbMdp, episodes: u64) -> Table {
     let mut rng = component_rng(3, "behaviour-success");
     let mut table = Table::new();
-    let names = abmdp.map().attributes().to_vec();
+    let names = abmdp.attributes().to_vec();
     for episode in 0..episodes {
         abmdp.reset(episode).expect("the lite port resets");
         while !abmdp.is_done() {
             let candidates = abmdp.candidates();
             let b = candidates[below(&mut rng, candidates.len() as u32) as usize];
             let step = abmdp.step(&b).expect("a candidate applies");
-            let item = glyphs::describe(b.item.identity.0 as i16);
+            let item = abmdp.describe(b.item.identity);
             let kind = item.rsplit(' ').next().unwrap_or("?").to_owned();
             let key = (
                 names[b.item.attribute.0 as usize].to_owned(),

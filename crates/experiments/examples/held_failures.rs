@@ -7,9 +7,8 @@
 //! `cargo run --release -p mead-experiments --example held_failures -- <task> <scripted | policy-dir> <object word> [episodes]`
 //! e.g. `... -- levitate-potion runs/levitate-potion-learned/1/behaviour_policy potion 400`
 
-use mead_abstraction::ObjectMap;
 use mead_abstraction::rng::{below, component_rng};
-use mead_envs::minihack::{Task, glyphs};
+use mead_envs::minihack::Task;
 
 mod lite_behaviours;
 
@@ -55,7 +54,7 @@ fn tally(
     episodes: u64,
 ) -> Result<Counts, Box<dyn std::error::Error>> {
     let mut rng = component_rng(3, "held-failures");
-    let names = abmdp.map().attributes().to_vec();
+    let names = abmdp.attributes().to_vec();
     let mut counts = Counts::default();
     for episode in 0..episodes {
         abmdp.reset(episode)?;
@@ -64,7 +63,7 @@ fn tally(
             let state = abmdp.state().clone();
             let held = state.items().iter().any(|i| {
                 names[i.attribute.0 as usize] == "in_inventory"
-                    && glyphs::describe(i.identity.0 as i16).contains(object)
+                    && abmdp.describe(i.identity).contains(object)
             });
             let candidates = abmdp.candidates();
             let b = candidates[below(&mut rng, candidates.len() as u32) as usize];

@@ -58,7 +58,7 @@ pub struct RunFolder {
 }
 
 fn io(path: &Path, e: std::io::Error) -> ExperimentError {
-    ExperimentError::Io(format!("{}: {e}", path.display()))
+    ExperimentError::io(path, e)
 }
 
 /// The complete lines of a file (a trailing line cut by a crash is dropped).

@@ -31,13 +31,14 @@ pub struct Summary {
 /// Every line of a seed's `metrics.jsonl`.
 pub(crate) fn read_metrics(dir: &Path) -> Result<Vec<MetricsLine>, ExperimentError> {
     let path = dir.join(METRICS_FILE);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| ExperimentError::io(&path, e))?;
     text.lines()
         .filter(|l| !l.trim().is_empty())
         .map(|l| {
-            serde_json::from_str(l)
-                .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))
+            serde_json::from_str(l).map_err(|e| ExperimentError::Results {
+                path: path.clone(),
+                message: e.to_string(),
+            })
         })
         .collect()
 }
@@ -46,8 +47,7 @@ pub(crate) fn read_metrics(dir: &Path) -> Result<Vec<MetricsLine>, ExperimentErr
 pub fn summarize(experiment: &Path) -> Result<Summary, ExperimentError> {
     let mut seeds = Vec::new();
     let mut runs = Vec::new();
-    let entries = std::fs::read_dir(experiment)
-        .map_err(|e| ExperimentError::Io(format!("{}: {e}", experiment.display())))?;
+    let entries = std::fs::read_dir(experiment).map_err(|e| ExperimentError::io(experiment, e))?;
     let mut dirs: Vec<_> = entries.filter_map(Result::ok).map(|e| e.path()).collect();
     dirs.sort();
     for dir in dirs {
@@ -62,10 +62,10 @@ pub fn summarize(experiment: &Path) -> Result<Summary, ExperimentError> {
         }
     }
     if runs.is_empty() {
-        return Err(ExperimentError::Io(format!(
-            "{}: no seed folder with {METRICS_FILE}",
-            experiment.display()
-        )));
+        return Err(ExperimentError::Results {
+            path: experiment.to_owned(),
+            message: format!("no seed folder with {METRICS_FILE}"),
+        });
     }
     let rounds = runs.iter().map(Vec::len).min().unwrap_or(0);
     let curves: Vec<Vec<(f64, f64)>> = runs

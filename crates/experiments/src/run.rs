@@ -2,21 +2,17 @@
 //! curve.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::Instant;
 
-use mead_abstraction::rng::component_rng;
-use mead_abstraction::{AbMdp, AbstractState, Behaviours, Env, Goal, ObjectMap};
-use mead_agents::{
-    AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig, PpoAgent,
-    PpoAgentConfig, RoundAgent, RoundMetrics,
-};
-use mead_planners::{DijkstraConfig, MctsConfig, extract_world_graph};
-use rand_chacha::rand_core::Rng as _;
+use mead_abstraction::AbstractState;
+use mead_agents::{RoundAgent, RoundMetrics, build_agent};
+use mead_envs::{BehaviourSource, TaskOptions};
+use mead_low_level::BehaviourKind;
+use mead_planners::extract_world_graph;
 
 use crate::ExperimentError;
-use crate::behaviours::{behaviour_policy, learned_abmdp, minihack_policy_input};
-use crate::config::{AgentKind, BehaviourKind, ExperimentConfig, ExplorerChoice, ModelKind};
+use crate::behaviours::learned_behaviours;
+use crate::config::ExperimentConfig;
 use crate::folder::{Existing, GRAPH_FILE, METRICS_FILE, RunFolder};
 use crate::plot::{Curve, learning_curve_svg};
 
@@ -32,242 +28,129 @@ pub struct RunOptions {
     pub existing: Existing,
     /// Print a progress line per round to stderr.
     pub progress: bool,
+    /// Stop after this many rounds in all (the folder stays resumable); `None` runs the
+    /// whole budget.
+    pub max_rounds: Option<u32>,
+}
+
+impl RunOptions {
+    /// Into `out`, refusing an existing folder, with progress lines, the whole budget.
+    pub fn new(out: impl Into<PathBuf>) -> Self {
+        Self {
+            out: out.into(),
+            existing: Existing::Refuse,
+            progress: true,
+            max_rounds: None,
+        }
+    }
 }
 
 /// One line of `metrics.jsonl`: the round's deterministic numbers.
 pub type MetricsLine = RoundMetrics;
 
-/// The agent settings of a config.
-pub fn mead_config(config: &ExperimentConfig) -> MeadConfig {
-    let m = &config.mcts;
-    MeadConfig {
-        total_frames: config.agent.total_frames,
-        frames_per_round: config.agent.frames_per_round,
-        eval_episodes: config.agent.eval_episodes,
-        explorer: match config.agent.explorer {
-            ExplorerChoice::Mcts => ExplorerKind::Mcts(MctsConfig {
-                simulations: m.simulations,
-                depth: m.depth,
-                valid_edge: m.valid_edge,
-                random_behaviour: m.random_behaviour,
-                epsilon: m.epsilon,
-                exploration: m.exploration,
-            }),
-            ExplorerChoice::Random => ExplorerKind::Random,
-        },
-        dijkstra: DijkstraConfig {
-            min_prob: config.dijkstra.min_prob,
-            max_expansions: config.dijkstra.max_expansions,
-        },
-        episode_memory: config.agent.episode_memory,
-    }
-}
-
-/// The learner of a config.
-pub fn learner(
-    config: &ExperimentConfig,
-    num_attributes: usize,
-    seed: u64,
-) -> Result<Box<dyn Learner>, ExperimentError> {
-    Ok(match config.agent.model {
-        ModelKind::Count => {
-            Box::new(CountLearner::new(config.count.rho_epsilon).with_unseen(config.count.unseen))
-        }
-        ModelKind::Attention => Box::new(
-            AttentionLearner::with_embedder(
-                crate::model::attention_config(&config.model),
-                num_attributes,
-                seed,
-                crate::model::identity_embedder(&config.model),
-            )
-            .map_err(|e| ExperimentError::Agent(e.to_string()))?,
-        ),
-    })
-}
-
 /// Runs one seed; a resumed run replays its written rounds and checks they come out the same.
+///
+/// Whatever the task and the agent: the task builds its Ab-MDPs (on scripted behaviours, or
+/// on behaviours learned first into the run folder) and the config builds its agent on
+/// them. The Ab-MDPs are built before the folder is opened (for scripted behaviours), so a
+/// real game that cannot start fails before anything is written.
 pub fn run_seed(
     config: &ExperimentConfig,
     seed: u64,
     opts: &RunOptions,
 ) -> Result<(), ExperimentError> {
-    // The environments first: a real game that cannot start fails before anything is written.
-    let spec =
-        mead_envs::lookup(&config.task).map_err(|e| ExperimentError::Config(e.to_string()))?;
-    let k = config.agent.k;
-    let built = |e: mead_envs::RegistryError| ExperimentError::Agent(e.to_string());
-    if config.agent.kind == AgentKind::Ppo {
-        // The evaluation Ab-MDP, then one per training copy, each with its own behaviour seed.
-        let mut seeds = component_rng(seed, "ppo-baseline/behaviour-seeds");
-        let mut next = || seeds.next_u64();
-        let copies = config.ppo.num_envs;
-        if spec.crafting_task().is_some() {
-            let eval = spec.make_crafting_abmdp(next(), k, 1).map_err(built)?;
-            let train = (0..copies)
-                .map(|_| spec.make_crafting_abmdp(next(), k, 1).map_err(built))
-                .collect::<Result<_, _>>()?;
-            return run_ppo(config, seed, opts, train, eval);
-        }
-        let bridge = config.env.bridge();
-        let eval = spec.make_abmdp_with(next(), k, &bridge).map_err(built)?;
-        let train = (0..copies)
-            .map(|_| spec.make_abmdp_with(next(), k, &bridge).map_err(built))
-            .collect::<Result<_, _>>()?;
-        return run_ppo(config, seed, opts, train, eval);
-    }
-    let mut seeds = component_rng(seed, "behaviour-seeds");
-    let (s1, s2) = (seeds.next_u64(), seeds.next_u64());
+    let spec = mead_envs::resolve(&config.task, &config.env)?;
     let open = || {
         RunFolder::open(
-            &seed_dir(config, seed, opts),
+            &config.seed_dir(&opts.out, seed),
             &config.to_toml(),
             opts.existing,
         )
     };
-    if spec.crafting_task().is_some() {
-        let items = config.env.behaviour_items;
-        let explore = spec.make_crafting_abmdp(s1, k, items).map_err(built)?;
-        let eval = spec.make_crafting_abmdp(s2, k, items).map_err(built)?;
-        return run_agent(config, seed, opts, open()?, explore, eval, &spec.goal);
+    let (folder, behaviours) = match config.behaviours.kind {
+        BehaviourKind::Scripted => (None, BehaviourSource::Scripted),
+        BehaviourKind::Learned => {
+            let folder = open()?;
+            let learned = learned_behaviours(config, &spec, seed, &folder, opts.progress)?;
+            (Some(folder), learned)
+        }
+    };
+    let options = TaskOptions::new(0, config.agent.k)
+        .with_env(&config.env)
+        .with_behaviours(behaviours);
+    let mut agent = build_agent(&config.agents(), &spec.goal, seed, &mut |behaviour_seed| {
+        let options = TaskOptions {
+            behaviour_seed,
+            ..options.clone()
+        };
+        Ok::<_, ExperimentError>(spec.build(&options)?)
+    })?;
+    let mut folder = match folder {
+        Some(folder) => folder,
+        None => open()?,
+    };
+    if !drive(config, seed, opts, &mut folder, agent.as_mut())? {
+        return Ok(());
     }
-    let bridge = config.env.bridge();
-    if config.behaviours.kind == BehaviourKind::Learned {
-        let task = spec
-            .minihack_task()
-            .expect("validated: a MiniHack-lite task");
-        let folder = open()?;
-        let input = Arc::new(minihack_policy_input(config, task));
-        let policy = behaviour_policy(config, task, &input, seed, &folder, opts.progress)?;
-        let make = |s| learned_abmdp(config, &spec, &policy, &input, s);
-        let (explore, eval) = (make(s1)?, make(s2)?);
-        return run_agent(config, seed, opts, folder, explore, eval, &spec.goal);
-    }
-    let explore = spec.make_abmdp_with(s1, k, &bridge).map_err(built)?;
-    let eval = spec.make_abmdp_with(s2, k, &bridge).map_err(built)?;
-    run_agent(config, seed, opts, open()?, explore, eval, &spec.goal)
+    write_world_graph(config, &mut folder, agent.as_mut())?;
+    agent.save(folder.dir())?;
+    folder.finish()?;
+    Ok(())
 }
 
-/// The run folder of one seed: `<out>/<name>/<seed>`.
-fn seed_dir(config: &ExperimentConfig, seed: u64, opts: &RunOptions) -> PathBuf {
-    opts.out.join(&config.name).join(seed.to_string())
-}
-
-/// Runs MEAD on two Ab-MDPs of one task (exploration, evaluation) into the seed's run folder.
-fn run_agent<E, M, B>(
+/// Writes the world graph of an agent with a world model, from a fresh evaluation start.
+fn write_world_graph(
     config: &ExperimentConfig,
-    seed: u64,
-    opts: &RunOptions,
-    mut folder: RunFolder,
-    explore: AbMdp<E, M, B>,
-    eval: AbMdp<E, M, B>,
-    goal: &Goal,
-) -> Result<(), ExperimentError>
-where
-    E: Env,
-    M: ObjectMap<E::Obs>,
-    B: Behaviours<E::Obs>,
-{
-    let num_attributes = explore.map().attributes().len();
-    let learner = learner(config, num_attributes, seed)?;
-    let mut agent = MeadAgent::new(
-        explore,
-        eval,
-        learner,
-        mead_config(config),
-        goal.clone(),
-        seed,
-    )
-    .map_err(|e| ExperimentError::Agent(e.to_string()))?;
-    drive(config, seed, opts, &mut folder, &mut agent)?;
-    let start: AbstractState = agent
-        .sample_start()
-        .map_err(|e| ExperimentError::Agent(e.to_string()))?;
-    let abmdp = agent.explore_abmdp();
-    let behaviours = abmdp.behaviours();
-    let candidates = |x: &AbstractState| behaviours.candidates(x);
+    folder: &mut RunFolder,
+    agent: &mut dyn RoundAgent,
+) -> Result<(), ExperimentError> {
+    if agent.world_model().is_none() {
+        return Ok(());
+    }
+    let starts = agent.sample_starts(1)?;
+    let (Some(model), Some(start)) = (agent.world_model(), starts.first()) else {
+        return Ok(());
+    };
+    let abmdp = agent.eval_abmdp();
+    let candidates = |x: &AbstractState| abmdp.candidates_of(x);
     let graph = extract_world_graph(
-        &agent.learner().model(),
+        &model,
         &candidates,
-        &start,
+        start,
         config.output.graph_threshold,
         config.output.graph_max_nodes,
     );
-    let map = abmdp.map();
     folder.write(
         GRAPH_FILE,
-        &graph.to_dot(|id| map.describe(id), map.attributes()),
-    )?;
-    folder.finish()?;
-    Ok(())
+        &graph.to_dot(|id| abmdp.describe(id), abmdp.attributes()),
+    )
 }
 
-/// Runs the PPO baseline on `train` (one Ab-MDP per copy) and `eval` into the seed's run
-/// folder; its learner is saved in `ppo/` at the end.
-fn run_ppo<E, M, B>(
-    config: &ExperimentConfig,
-    seed: u64,
-    opts: &RunOptions,
-    train: Vec<AbMdp<E, M, B>>,
-    eval: AbMdp<E, M, B>,
-) -> Result<(), ExperimentError>
-where
-    E: Env,
-    M: ObjectMap<E::Obs>,
-    B: Behaviours<E::Obs>,
-{
-    let mut folder = RunFolder::open(
-        &seed_dir(config, seed, opts),
-        &config.to_toml(),
-        opts.existing,
-    )?;
-    let p = &config.ppo;
-    let agent_config = PpoAgentConfig {
-        total_frames: config.agent.total_frames,
-        frames_per_round: config.agent.frames_per_round,
-        eval_episodes: config.agent.eval_episodes,
-        eval_greedy: p.eval_greedy,
-        max_items: p.max_items,
-        ppo: p.ppo_config(),
-    };
-    let embedder = std::sync::Arc::new(
-        mead_abstraction::embedding::HashedTextEmbedder::new(p.identity_dim)
-            .with_head_weight(config.model.identity_head_weight),
-    );
-    let mut agent = PpoAgent::new(train, eval, embedder, agent_config, seed)
-        .map_err(|e| ExperimentError::Agent(e.to_string()))?;
-    drive(config, seed, opts, &mut folder, &mut agent)?;
-    agent
-        .ppo()
-        .save(folder.dir().join(PPO_DIR))
-        .map_err(|e| ExperimentError::Io(e.to_string()))?;
-    folder.finish()?;
-    Ok(())
-}
-
-/// The folder of a PPO baseline run that holds its trained learner.
-pub const PPO_DIR: &str = "ppo";
-
-/// Runs `agent`'s rounds until its budget is spent, appending each round to `folder` (or, on
-/// resume, checking it against the written one), with a progress line per round.
-fn drive<A: RoundAgent>(
+/// Runs `agent`'s rounds until its budget is spent (true) or `opts.max_rounds` stopped it
+/// (false), appending each round to `folder` (or, on resume, checking it against the
+/// written one), with a progress line per round.
+fn drive(
     config: &ExperimentConfig,
     seed: u64,
     opts: &RunOptions,
     folder: &mut RunFolder,
-    agent: &mut A,
-) -> Result<(), ExperimentError> {
+    agent: &mut dyn RoundAgent,
+) -> Result<bool, ExperimentError> {
     let rounds = config
         .agent
         .total_frames
         .div_ceil(config.agent.frames_per_round);
+    let mut done = 0;
     let started = Instant::now();
     let written = folder.written.clone();
     let dir = folder.dir().to_path_buf();
     while !agent.finished() {
+        if opts.max_rounds.is_some_and(|max| done >= max) {
+            return Ok(false);
+        }
+        done += 1;
         let round_start = Instant::now();
-        let report = agent
-            .run_round()
-            .map_err(|e| ExperimentError::Agent(e.to_string()))?;
+        let report = agent.run_round()?;
         let line = serde_json::to_string(&report.metrics).expect("metrics serialize");
         let m = &report.metrics;
         let r = m.round as usize;
@@ -326,7 +209,7 @@ fn drive<A: RoundAgent>(
         }
         tracing::info!(name = %config.name, seed, round = m.round, frames = m.frames, success = m.eval_success, "round done");
     }
-    Ok(())
+    Ok(true)
 }
 
 fn bar(done: u64, total: u64) -> String {
@@ -367,8 +250,7 @@ pub fn write_learning_curve(
         &curves,
     );
     let path = root.join(CURVE_FILE);
-    std::fs::write(&path, svg)
-        .map_err(|e| ExperimentError::Io(format!("{}: {e}", path.display())))?;
+    std::fs::write(&path, svg).map_err(|e| ExperimentError::io(&path, e))?;
     Ok(path)
 }
 

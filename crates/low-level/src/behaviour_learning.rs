@@ -3,15 +3,13 @@
 //! set that acts with it.
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::sync::Arc;
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng, unit};
 use mead_abstraction::{
-    AbstractState, Attribute, Behaviour, Behaviours, Env, EnvError, ObjectMap, PolicyInput,
-    single_item_behaviours,
+    AbstractState, Attribute, Behaviour, EnvError, ObservedEnv, single_item_behaviours,
 };
 
-use crate::{LearningEnv, Outcome, Ppo, PpoError};
+use crate::{LearningEnv, Outcome};
 
 /// The reward of an attempt whose abstract transition succeeded.
 pub const SUCCESS_REWARD: f32 = 1.0;
@@ -68,7 +66,8 @@ impl AttemptTally {
 }
 
 /// The environment a behaviour policy learns in: a low-level environment seen through an
-/// object map, where each policy episode is one **attempt** of one behaviour.
+/// object map ([`ObservedEnv`], of any family), where each policy episode is one **attempt**
+/// of one behaviour.
 ///
 /// [`reset`](LearningEnv::reset) proposes a behaviour b among the single-item candidates of
 /// the current abstract state X (the paper's 𝓑: every distinct item with every other
@@ -88,12 +87,10 @@ impl AttemptTally {
 /// earlier ones reached (the wand picked up, the hero levitating). Each reset's seed also
 /// draws its proposal, so a run is deterministic.
 ///
-/// Observations are [`PolicyInput::encode`] of the low-level observation and b; every action
+/// Observations are [`ObservedEnv::encode`] of the low-level observation and b; every action
 /// is legal.
-pub struct BehaviourLearningEnv<E, M, P> {
-    env: E,
-    map: M,
-    input: Arc<P>,
+pub struct BehaviourLearningEnv<O> {
+    env: O,
     k: u32,
     num_attributes: usize,
     follow_through: f64,
@@ -114,25 +111,17 @@ pub struct BehaviourLearningEnv<E, M, P> {
     changed: Option<mead_abstraction::Item>,
 }
 
-impl<E, M, P> BehaviourLearningEnv<E, M, P>
-where
-    E: Env,
-    M: ObjectMap<E::Obs>,
-    P: PolicyInput<E::Obs>,
-{
-    /// Learns in `env` through `map`; `input` encodes the policy's observations and `k` is the
-    /// max-k Ab-MDP's unchanged-steps limit.
+impl<O: ObservedEnv> BehaviourLearningEnv<O> {
+    /// Learns in `env`; `k` is the max-k Ab-MDP's unchanged-steps limit.
     ///
     /// # Panics
     ///
     /// If `k` is 0 (an abstract transition needs a primitive step).
-    pub fn new(env: E, map: M, input: Arc<P>, k: u32) -> Self {
+    pub fn new(env: O, k: u32) -> Self {
         assert!(k > 0, "k must be at least 1");
-        let num_attributes = map.attributes().len();
+        let num_attributes = env.attributes().len();
         Self {
             env,
-            map,
-            input,
             k,
             num_attributes,
             follow_through: 0.0,
@@ -161,7 +150,7 @@ where
 
     /// Weighs proposals by whether their kind can succeed: a share `uniform_share` of the
     /// picks stays uniform over the candidates. The rest first draw an identity group
-    /// ([`PolicyInput::identity_group`]) uniformly among the candidates' groups, so that
+    /// ([`ObservedEnv::identity_group`]) uniformly among the candidates' groups, so that
     /// items with many candidates (MiniHack's five starting inventory items) do not crowd
     /// out the others, and then one of the group's candidates with weight
     /// min(1, m / `possible_rate`), where m = (s + 1) / (n + 2) is the mean success,
@@ -222,7 +211,7 @@ where
     /// The pooling key of `behaviour`'s attempts.
     fn outcome_key(&self, behaviour: &Behaviour) -> (u32, Attribute, Attribute) {
         (
-            self.input.identity_group(behaviour.item.identity),
+            self.env.identity_group(behaviour.item.identity),
             behaviour.item.attribute,
             behaviour.to,
         )
@@ -243,7 +232,7 @@ where
             // candidates by weight.
             let groups: Vec<u32> = candidates
                 .iter()
-                .map(|b| self.input.identity_group(b.item.identity))
+                .map(|b| self.env.identity_group(b.item.identity))
                 .collect();
             let distinct: BTreeSet<u32> = groups.iter().copied().collect();
             let group = *distinct
@@ -271,19 +260,14 @@ where
 
     fn write_obs(&self, obs: &mut [f32], mask: &mut [bool]) {
         let b = self.behaviour.as_ref().expect("an attempt is running");
-        self.input.encode(self.env.observation(), b, obs);
+        self.env.encode(b, obs);
         mask.fill(true);
     }
 }
 
-impl<E, M, P> LearningEnv for BehaviourLearningEnv<E, M, P>
-where
-    E: Env,
-    M: ObjectMap<E::Obs>,
-    P: PolicyInput<E::Obs>,
-{
+impl<O: ObservedEnv> LearningEnv for BehaviourLearningEnv<O> {
     fn obs_dim(&self) -> usize {
-        self.input.dim()
+        self.env.input_dim()
     }
 
     fn num_actions(&self) -> usize {
@@ -292,11 +276,10 @@ where
 
     fn reset(&mut self, seed: u64, obs: &mut [f32], mask: &mut [bool]) -> Result<(), EnvError> {
         if !self.live {
-            let (first, _) = self.env.reset(seed)?;
-            self.map.reset(first);
+            self.env.reset(seed)?;
             self.live = true;
         }
-        let state = self.map.state();
+        let state = self.env.state();
         let mut candidates = single_item_behaviours(state, self.num_attributes);
         let mut rng: ComponentRng = component_rng(seed, "low-level/behaviour-proposal");
         if let Some(item) = self.changed.take()
@@ -328,7 +311,7 @@ where
         let step = self.env.step(action)?;
         self.steps += 1;
         let (done, paid) = (step.done(), step.reward > 0.0);
-        let changed = *self.map.update(action, step.obs, done) != self.before;
+        let changed = *self.env.state() != self.before;
         if !changed {
             self.unchanged += 1;
         }
@@ -339,7 +322,7 @@ where
         if done {
             self.live = false;
         }
-        let success = behaviour.succeeded(&self.before, self.map.state());
+        let success = behaviour.succeeded(&self.before, self.env.state());
         let ended = !success && done && paid && self.steps > self.penalty_after;
         self.changed = (success && !done)
             .then(|| mead_abstraction::Item::new(behaviour.item.identity, behaviour.to));
@@ -360,84 +343,5 @@ where
             terminated: true,
             truncated: false,
         })
-    }
-}
-
-/// Behaviours whose policies are one learned π(s, b) (paper §4.4): they implement
-/// [`Behaviours`], so an Ab-MDP, and MEAD on it, runs on them as on scripted ones.
-///
-/// The candidates are the paper's single-item set. [`act`](Behaviours::act) encodes the
-/// observation and the behaviour with the [`PolicyInput`] and takes the policy's most
-/// probable action (`greedy`), or samples one from its own ChaCha stream.
-pub struct LearnedBehaviours<P> {
-    policy: Arc<Ppo>,
-    input: Arc<P>,
-    num_attributes: usize,
-    greedy: bool,
-    rng: ComponentRng,
-    obs: Vec<f32>,
-    mask: Vec<bool>,
-}
-
-impl<P> LearnedBehaviours<P> {
-    /// Behaviours acting with `policy` on `input`'s encoding; `num_attributes` sizes the
-    /// candidate set, `greedy` picks the most probable action (else one is sampled with a
-    /// stream seeded from `seed`). The policy's shape must match the input and `num_actions`.
-    pub fn new<O>(
-        policy: Arc<Ppo>,
-        input: Arc<P>,
-        num_actions: usize,
-        num_attributes: usize,
-        greedy: bool,
-        seed: u64,
-    ) -> Result<Self, PpoError>
-    where
-        P: PolicyInput<O>,
-    {
-        if policy.obs_dim() != input.dim() {
-            return Err(PpoError::ShapeMismatch {
-                what: "obs_dim",
-                expected: policy.obs_dim(),
-                found: input.dim(),
-            });
-        }
-        if policy.num_actions() != num_actions {
-            return Err(PpoError::ShapeMismatch {
-                what: "num_actions",
-                expected: policy.num_actions(),
-                found: num_actions,
-            });
-        }
-        Ok(Self {
-            obs: vec![0.0; input.dim()],
-            mask: vec![true; num_actions],
-            policy,
-            input,
-            num_attributes,
-            greedy,
-            rng: component_rng(seed, "low-level/learned-behaviours"),
-        })
-    }
-
-    /// The policy.
-    pub fn policy(&self) -> &Ppo {
-        &self.policy
-    }
-}
-
-impl<O, P: PolicyInput<O>> Behaviours<O> for LearnedBehaviours<P> {
-    fn candidates(&self, state: &AbstractState) -> Vec<Behaviour> {
-        single_item_behaviours(state, self.num_attributes)
-    }
-
-    fn act(&mut self, behaviour: &Behaviour, _state: &AbstractState, obs: &O) -> usize {
-        self.input.encode(obs, behaviour, &mut self.obs);
-        let actions = if self.greedy {
-            self.policy.greedy_actions(&self.obs, &self.mask)
-        } else {
-            self.policy
-                .sample_actions(&self.obs, &self.mask, &mut self.rng)
-        };
-        actions.expect("the shapes were checked at construction")[0]
     }
 }

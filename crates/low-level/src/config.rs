@@ -1,5 +1,7 @@
 //! PPO's hyper-parameters, with CleanRL's `ppo.py` values as defaults.
 
+use mead_abstraction::ConfigError;
+use mead_abstraction::config::{check_count, check_number, check_positive, check_probability};
 use serde::{Deserialize, Serialize};
 
 use crate::PpoError;
@@ -68,25 +70,27 @@ impl Default for SetAttentionConfig {
 }
 
 impl Network {
+    /// The widest encoder or hidden layer a config may ask for.
+    pub const MAX_WIDTH: usize = 8192;
+
     /// Checks the network's own fields.
-    fn validate(&self) -> Result<(), PpoError> {
+    fn validate(&self) -> Result<(), ConfigError> {
         let Network::SetAttention(set) = self else {
             return Ok(());
         };
-        for (field, value) in [
-            ("network.slots", set.slots),
-            ("network.d_model", set.d_model),
-            ("network.heads", set.heads),
-            ("network.layers", set.layers),
-            ("network.ff_dim", set.ff_dim),
+        let width = Self::MAX_WIDTH as u64;
+        for (key, value, max) in [
+            ("network.set_attention.slots", set.slots, 1024),
+            ("network.set_attention.d_model", set.d_model, width),
+            ("network.set_attention.heads", set.heads, 256),
+            ("network.set_attention.layers", set.layers, 64),
+            ("network.set_attention.ff_dim", set.ff_dim, width),
         ] {
-            if value == 0 {
-                return Err(bad(field, "must be positive"));
-            }
+            check_count(key, value as u64, 1, max)?;
         }
         if !set.d_model.is_multiple_of(set.heads) {
-            return Err(bad(
-                "network.heads",
+            return Err(ConfigError::new(
+                "network.set_attention.heads",
                 format!("({}) must divide d_model ({})", set.heads, set.d_model),
             ));
         }
@@ -102,7 +106,7 @@ impl Network {
         };
         if !obs_dim.is_multiple_of(set.slots) || obs_dim / set.slots < 2 {
             return Err(bad(
-                "network.slots",
+                "network.set_attention.slots",
                 format!(
                     "({}) must divide obs_dim ({obs_dim}) into item vectors of at least 2 values",
                     set.slots
@@ -111,7 +115,7 @@ impl Network {
         }
         if !num_actions.is_multiple_of(set.slots) {
             return Err(bad(
-                "network.slots",
+                "network.set_attention.slots",
                 format!(
                     "({}) must divide num_actions ({num_actions}) into per-slot choices",
                     set.slots
@@ -158,7 +162,7 @@ pub struct PpoConfig {
     /// (default false; CleanRL anneals, but behaviour learning trains in many short calls).
     pub anneal_lr: bool,
     /// Adam ε (default 1e-5, which is also burn's default).
-    pub adam_eps: f32,
+    pub adam_eps: f64,
     /// Clip the global L2 norm of the gradient to this value; `None` turns clipping off
     /// (default 0.5).
     pub max_grad_norm: Option<f64>,
@@ -198,68 +202,50 @@ impl Default for PpoConfig {
     }
 }
 
-fn bad(field: &'static str, reason: impl Into<String>) -> PpoError {
-    PpoError::InvalidConfig {
-        field,
-        reason: reason.into(),
-    }
-}
-
-fn positive_number(field: &'static str, value: f64) -> Result<(), PpoError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(bad(
-            field,
-            format!("must be a positive number, got {value}"),
-        ))
-    }
-}
-
-fn non_negative_number(field: &'static str, value: f64) -> Result<(), PpoError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(bad(
-            field,
-            format!("must be a non-negative number, got {value}"),
-        ))
-    }
+fn bad(key: &str, reason: impl Into<String>) -> PpoError {
+    PpoError::InvalidConfig(ConfigError::new(key, reason))
 }
 
 impl PpoConfig {
+    /// The most steps per rollout, passes or minibatches a config may ask for.
+    pub const MAX_COUNT: usize = 1 << 20;
+
     /// Checks every field's range; the error names the first offending field.
-    pub fn validate(&self) -> Result<(), PpoError> {
-        for (field, value) in [
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for (key, value) in [
             ("n_steps", self.n_steps),
             ("n_epochs", self.n_epochs),
             ("n_minibatches", self.n_minibatches),
         ] {
-            if value == 0 {
-                return Err(bad(field, "must be positive"));
-            }
+            check_count(key, value as u64, 1, Self::MAX_COUNT as u64)?;
         }
-        for (field, value) in [("gamma", self.gamma), ("gae_lambda", self.gae_lambda)] {
-            if !(0.0..=1.0).contains(&value) {
-                return Err(bad(field, format!("must lie in [0, 1], got {value}")));
-            }
-        }
-        positive_number("clip_coef", self.clip_coef)?;
-        non_negative_number("vf_coef", self.vf_coef)?;
-        non_negative_number("ent_coef", self.ent_coef)?;
-        positive_number("learning_rate", self.learning_rate)?;
-        positive_number("adam_eps", f64::from(self.adam_eps))?;
+        check_probability("gamma", self.gamma)?;
+        check_probability("gae_lambda", self.gae_lambda)?;
+        check_positive("clip_coef", self.clip_coef, 1e6)?;
+        check_number("vf_coef", self.vf_coef, 0.0, 1e6)?;
+        check_number("ent_coef", self.ent_coef, 0.0, 1e6)?;
+        check_positive("learning_rate", self.learning_rate, 1.0)?;
+        check_positive("adam_eps", self.adam_eps, 1.0)?;
         if let Some(norm) = self.max_grad_norm {
-            positive_number("max_grad_norm", norm)?;
+            check_positive("max_grad_norm", norm, 1e6)?;
         }
         if let Some(kl) = self.target_kl {
-            positive_number("target_kl", kl)?;
+            check_positive("target_kl", kl, 1e6)?;
         }
         self.network.validate()?;
-        if self.hidden_sizes.contains(&0) {
-            return Err(bad(
+        if self.hidden_sizes.is_empty()
+            || self
+                .hidden_sizes
+                .iter()
+                .any(|&w| w == 0 || w > Network::MAX_WIDTH)
+        {
+            return Err(ConfigError::new(
                 "hidden_sizes",
-                format!("every width must be positive, got {:?}", self.hidden_sizes),
+                format!(
+                    "every width must be in [1, {}], got {:?}",
+                    Network::MAX_WIDTH,
+                    self.hidden_sizes
+                ),
             ));
         }
         Ok(())
@@ -295,9 +281,9 @@ impl PpoConfig {
 mod tests {
     use super::*;
 
-    fn field_of(config: &PpoConfig) -> &'static str {
+    fn field_of(config: &PpoConfig) -> String {
         match config.validate_for(4) {
-            Err(PpoError::InvalidConfig { field, .. }) => field,
+            Err(PpoError::InvalidConfig(e)) => e.key,
             other => panic!("expected an invalid config, got {other:?}"),
         }
     }
@@ -380,11 +366,17 @@ mod tests {
         };
         let s = SetAttentionConfig::default;
         for (config, field) in [
-            (set(SetAttentionConfig { slots: 0, ..s() }), "network.slots"),
-            (set(SetAttentionConfig { heads: 3, ..s() }), "network.heads"),
+            (
+                set(SetAttentionConfig { slots: 0, ..s() }),
+                "network.set_attention.slots",
+            ),
+            (
+                set(SetAttentionConfig { heads: 3, ..s() }),
+                "network.set_attention.heads",
+            ),
             (
                 set(SetAttentionConfig { layers: 0, ..s() }),
-                "network.layers",
+                "network.set_attention.layers",
             ),
         ] {
             assert_eq!(field_of(&config), field);
@@ -394,10 +386,7 @@ mod tests {
         for (obs_dim, num_actions) in [(4 * 5 + 1, 12), (4, 12), (20, 13)] {
             assert!(matches!(
                 net.validate_shape(obs_dim, num_actions),
-                Err(PpoError::InvalidConfig {
-                    field: "network.slots",
-                    ..
-                })
+                Err(PpoError::InvalidConfig(e)) if e.key == "network.set_attention.slots"
             ));
         }
     }

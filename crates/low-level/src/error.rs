@@ -7,14 +7,10 @@ use mead_abstraction::EnvError;
 /// Everything that can go wrong building, training, saving or loading a PPO learner.
 #[derive(Debug, thiserror::Error)]
 pub enum PpoError {
-    /// A configuration value is out of range; `field` names the key.
-    #[error("invalid PPO config: `{field}` {reason}")]
-    InvalidConfig {
-        /// The offending field of [`PpoConfig`](crate::PpoConfig).
-        field: &'static str,
-        /// Why the value is refused.
-        reason: String,
-    },
+    /// A configuration value of [`PpoConfig`](crate::PpoConfig) is out of range (the error
+    /// names the key).
+    #[error("invalid PPO config: {0}")]
+    InvalidConfig(#[from] mead_abstraction::ConfigError),
     /// The network needs at least one observation component and one action.
     #[error("a PPO network needs obs_dim ≥ 1 and num_actions ≥ 1, got {obs_dim} and {num_actions}")]
     EmptySpace {

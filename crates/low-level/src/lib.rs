@@ -18,11 +18,14 @@
 //! The [`probes`] are the standard PPO debugging environments, one per part of the learner.
 //!
 //! Behaviour learning (paper §4.4): [`BehaviourLearningEnv`] turns a low-level environment
-//! and its object map into a [`LearningEnv`] whose episodes are attempts of one proposed
-//! behaviour b, rewarded +1 when the abstract transition succeeds and −1 when it fails; the
-//! observation is a [`PolicyInput`](mead_abstraction::PolicyInput) encoding of (s, b). The
-//! trained policy acts as [`LearnedBehaviours`], which implements
-//! [`Behaviours`](mead_abstraction::Behaviours), so an Ab-MDP (and MEAD) runs on it.
+//! seen through its object map ([`ObservedEnv`](mead_abstraction::ObservedEnv), of any
+//! family) into a [`LearningEnv`] whose episodes are attempts of one proposed behaviour b,
+//! rewarded +1 when the abstract transition succeeds and −1 when it fails; the observation is
+//! the family's policy input encoding of (s, b). [`learn_behaviours`] runs it from start to
+//! end with a [`BehavioursConfig`]. The trained [`Ppo`] is a
+//! [`BehaviourPolicy`](mead_abstraction::BehaviourPolicy), which
+//! [`LearnedBehaviours`](mead_abstraction::LearnedBehaviours) acts with, so an Ab-MDP (and
+//! MEAD) runs on it.
 //!
 //! ```
 //! use mead_low_level::probes::ActionReward;
@@ -42,6 +45,7 @@
 //! # Ok::<(), mead_low_level::PpoError>(())
 //! ```
 
+mod behaviour_config;
 mod behaviour_learning;
 mod checkpoint;
 mod clip;
@@ -49,6 +53,7 @@ mod config;
 mod error;
 mod gae;
 mod init;
+mod learn_behaviours;
 mod network;
 mod policy;
 mod ppo;
@@ -60,12 +65,12 @@ mod sync_vec_env;
 mod update;
 mod vec_env;
 
-pub use behaviour_learning::{
-    AttemptTally, BehaviourLearningEnv, FAILURE_REWARD, LearnedBehaviours, SUCCESS_REWARD,
-};
+pub use behaviour_config::{BehaviourKind, BehavioursConfig};
+pub use behaviour_learning::{AttemptTally, BehaviourLearningEnv, FAILURE_REWARD, SUCCESS_REWARD};
 pub use checkpoint::{PPO_FILE, PPO_WEIGHTS_FILE};
 pub use config::{Activation, Network, PpoConfig, SetAttentionConfig};
 pub use error::PpoError;
+pub use learn_behaviours::{BehaviourCurveRow, LearnedPolicy, learn_behaviours};
 pub use policy::PolicyOutput;
 pub use ppo::{Ppo, TrainingSession};
 pub use stats::UpdateStats;

@@ -1,6 +1,7 @@
 //! Acting with a learner: the masked policy's probabilities, values and actions for batches
 //! of observations.
 
+use mead_abstraction::BehaviourPolicy;
 use mead_abstraction::rng::ComponentRng;
 
 use crate::rollout::{policy_and_values, sample_action};
@@ -106,5 +107,27 @@ impl Ppo {
             return Err(PpoError::NoLegalAction { env: row });
         }
         Ok(rows)
+    }
+}
+
+/// A trained learner is a behaviour policy π(s, b) over every action (paper §4.4): the
+/// observation is the encoding of (s, b), and no action is masked.
+impl BehaviourPolicy for Ppo {
+    fn input_dim(&self) -> usize {
+        self.obs_dim()
+    }
+
+    fn num_actions(&self) -> usize {
+        Ppo::num_actions(self)
+    }
+
+    fn act(&self, input: &[f32], greedy: bool, rng: &mut ComponentRng) -> usize {
+        let mask = vec![true; Ppo::num_actions(self)];
+        let actions = if greedy {
+            self.greedy_actions(input, &mask)
+        } else {
+            self.sample_actions(input, &mask, rng)
+        };
+        actions.expect("an input of input_dim() values with every action legal")[0]
     }
 }

@@ -304,7 +304,9 @@ impl std::fmt::Debug for Ppo {
 
 /// Adam with the config's learning-rate-independent settings (the rate is given per step).
 pub(crate) fn adam(config: &PpoConfig) -> ModuleOptimizer {
-    AdamConfig::new().with_epsilon(config.adam_eps).init()
+    AdamConfig::new()
+        .with_epsilon(config.adam_eps as f32)
+        .init()
 }
 
 fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
@@ -360,7 +362,7 @@ mod tests {
         };
         assert!(matches!(
             Ppo::new(bad, 1, 2, 0),
-            Err(PpoError::InvalidConfig { field: "gamma", .. })
+            Err(PpoError::InvalidConfig(e)) if e.key == "gamma"
         ));
         assert!(matches!(
             Ppo::new(small(), 0, 2, 0),
@@ -425,7 +427,7 @@ mod tests {
         let mut other = SyncVecEnv::from_fn(3, 0, |_| DiscountedReward::default());
         assert!(matches!(
             ppo.update(&mut other, &mut session),
-            Err(PpoError::ShapeMismatch { .. }) | Err(PpoError::InvalidConfig { .. })
+            Err(PpoError::ShapeMismatch { .. }) | Err(PpoError::InvalidConfig(_))
         ));
     }
 }

@@ -9,8 +9,7 @@ use mead_abstraction::{
     PolicyInput, Step,
 };
 use mead_low_level::{
-    BehaviourLearningEnv, FAILURE_REWARD, LearnedBehaviours, LearningEnv, Ppo, PpoConfig,
-    SUCCESS_REWARD, SyncVecEnv,
+    BehaviourLearningEnv, FAILURE_REWARD, LearningEnv, Ppo, PpoConfig, SUCCESS_REWARD, SyncVecEnv,
 };
 
 /// Actions: 0 idles, 1 increments, 2 decrements (within 0..=3); episodes last 40 steps.
@@ -84,15 +83,15 @@ impl PolicyInput<u32> for Input {
     }
 }
 
-fn learning_env(follow: f64) -> BehaviourLearningEnv<Counter, CounterMap, Input> {
+type Observed = mead_abstraction::Observed<Counter, CounterMap, Input>;
+
+fn observed() -> Observed {
     let env = Counter { value: 0, steps: 0 };
-    BehaviourLearningEnv::new(
-        env,
-        CounterMap(AbstractState::default()),
-        Arc::new(Input),
-        4,
-    )
-    .with_follow_through(follow)
+    Observed::new(env, CounterMap(AbstractState::default()), Arc::new(Input))
+}
+
+fn learning_env(follow: f64) -> BehaviourLearningEnv<Observed> {
+    BehaviourLearningEnv::new(observed(), 4).with_follow_through(follow)
 }
 
 #[test]
@@ -162,13 +161,12 @@ impl Env for EndsAtThree {
 /// The rewards of 600 attempts on [`EndsAtThree`] with an ending penalty of 0.5 from `after`
 /// steps, by what happened.
 fn ending_rewards(after: u64) -> std::collections::BTreeMap<&'static str, Vec<f32>> {
-    let mut env = BehaviourLearningEnv::new(
+    let observed = mead_abstraction::Observed::new(
         EndsAtThree(Counter { value: 0, steps: 0 }),
         CounterMap(AbstractState::default()),
         Arc::new(Input),
-        4,
-    )
-    .with_ending_penalty(0.5, after);
+    );
+    let mut env = BehaviourLearningEnv::new(observed, 4).with_ending_penalty(0.5, after);
     let (mut obs, mut mask) = (vec![0.0; 8], vec![false; 3]);
     let mut paid = std::collections::BTreeMap::<&str, Vec<f32>>::new();
     for seed in 0..600 {
@@ -295,7 +293,9 @@ fn ppo_learns_the_behaviours_and_they_succeed_through_the_ab_mdp() {
     let mut ppo = Ppo::new(config, 8, 3, 11).unwrap();
     ppo.train(&mut vec_env, 40_000, |_| {}).unwrap();
     let policy = Arc::new(ppo);
-    let behaviours = LearnedBehaviours::new::<u32>(policy, Arc::new(Input), 3, 4, true, 0).unwrap();
+    let behaviours =
+        mead_abstraction::LearnedBehaviours::new::<u32>(policy, Arc::new(Input), 3, 4, true, 0)
+            .unwrap();
     let env = Counter { value: 0, steps: 0 };
     let mut abmdp = AbMdp::new(env, CounterMap(AbstractState::default()), behaviours, 4).unwrap();
     let (mut tries, mut wins) = (0, 0);

@@ -7,11 +7,16 @@ use mead_abstraction::{AbstractState, Behaviour, Goal, SuccessModel};
 use priority_queue::PriorityQueue;
 
 use crate::Candidates;
-use crate::config::{ConfigError, check_range};
+use mead_abstraction::config::{check_count, check_probability};
+use serde::{Deserialize, Serialize};
+
+use crate::config::ConfigError;
 
 /// Settings of [`plan_to_goal`]; `Default` is the paper's "Eval Planning" block (App.
-/// "Training Details and Hyperparameters").
-#[derive(Clone, Debug, PartialEq)]
+/// "Training Details and Hyperparameters"). Read from TOML or JSON, missing keys take the
+/// defaults and unknown keys are refused.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct DijkstraConfig {
     /// "Dijkstra low probability cut-off": edges with f(X, b) < `min_prob` are pruned (an edge
     /// with exactly `min_prob` is kept). Paper: 0.1.
@@ -31,16 +36,19 @@ impl Default for DijkstraConfig {
 }
 
 impl DijkstraConfig {
-    /// `Ok` when `min_prob` is in [0, 1] and `max_expansions` is positive.
+    /// The most expansions per plan a config may ask for.
+    pub const MAX_EXPANSIONS: usize = 10_000_000;
+
+    /// `Ok` when `min_prob` is in [0, 1] and `max_expansions` in 1 to
+    /// [`MAX_EXPANSIONS`](Self::MAX_EXPANSIONS).
     pub fn validate(&self) -> Result<(), ConfigError> {
-        check_range("min_prob", self.min_prob, 0.0, 1.0)?;
-        if self.max_expansions == 0 {
-            return Err(ConfigError::new(
-                "max_expansions",
-                "must be at least 1, got 0",
-            ));
-        }
-        Ok(())
+        check_probability("min_prob", self.min_prob)?;
+        check_count(
+            "max_expansions",
+            self.max_expansions as u64,
+            1,
+            Self::MAX_EXPANSIONS as u64,
+        )
     }
 }
 
@@ -251,11 +259,8 @@ mod tests {
     fn defaults_are_the_paper_values() {
         assert_eq!(DijkstraConfig::default(), config(0.1, 100));
         assert!(DijkstraConfig::default().validate().is_ok());
-        assert_eq!(config(1.1, 100).validate().unwrap_err().field, "min_prob");
-        assert_eq!(
-            config(0.1, 0).validate().unwrap_err().field,
-            "max_expansions"
-        );
+        assert_eq!(config(1.1, 100).validate().unwrap_err().key, "min_prob");
+        assert_eq!(config(0.1, 0).validate().unwrap_err().key, "max_expansions");
     }
 
     #[test]

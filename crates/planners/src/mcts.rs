@@ -4,13 +4,18 @@
 use mead_abstraction::rng::{ComponentRng, below, component_rng, unit};
 use mead_abstraction::{AbstractState, Behaviour, SuccessModel};
 
-use crate::config::{ConfigError, check_range};
+use mead_abstraction::config::{check_count, check_number, check_positive, check_probability};
+use serde::{Deserialize, Serialize};
+
+use crate::config::ConfigError;
 use crate::imagination::{Imagination, Move};
 use crate::{Candidates, VisitCounts, max_intrinsic_reward};
 
 /// Settings of [`Mcts`]; `Default` is the paper's "MCTS Exploration" block (App. "Training
 /// Details and Hyperparameters") plus ε of Eq. 4 and a UCT constant the paper does not give.
-#[derive(Clone, Debug, PartialEq)]
+/// Read from TOML or JSON, missing keys take the defaults and unknown keys are refused.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct MctsConfig {
     /// "Num simulations": descents from the root per decision. Paper: 16.
     pub simulations: usize,
@@ -25,8 +30,8 @@ pub struct MctsConfig {
     /// ε of the intrinsic reward √(T / (N + εT)). Paper: 0.001.
     pub epsilon: f64,
     /// c of the UCT score Q / r_max + c·√(ln n_parent / n_child), where Q is divided by the
-    /// reward bound r_max = 1/√ε so it lies in [0, 1]. Not in the paper; the default √2 is the
-    /// UCB1 constant for rewards in [0, 1].
+    /// reward bound r_max = 1/√ε so it lies in [0, 1]. Not in the paper; the default 1 is the
+    /// value every experiment of this project ran with (UCB1's √2 explored no better).
     pub exploration: f64,
 }
 
@@ -38,25 +43,32 @@ impl Default for MctsConfig {
             valid_edge: 0.5,
             random_behaviour: 0.2,
             epsilon: 1e-3,
-            exploration: std::f64::consts::SQRT_2,
+            exploration: 1.0,
         }
     }
 }
 
 impl MctsConfig {
-    /// `Ok` when every field is in range: positive counts, probabilities in [0, 1], ε in
-    /// (0, 1], a finite non-negative UCT constant.
+    /// The most simulations per decision a config may ask for.
+    pub const MAX_SIMULATIONS: usize = 100_000;
+    /// The deepest search a config may ask for.
+    pub const MAX_DEPTH: usize = 1000;
+
+    /// `Ok` when every field is in range: 1 to [`MAX_SIMULATIONS`](Self::MAX_SIMULATIONS)
+    /// simulations, a depth of 1 to [`MAX_DEPTH`](Self::MAX_DEPTH), probabilities in [0, 1],
+    /// ε in (0, 1], a UCT constant in [0, 100].
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if self.simulations == 0 {
-            return Err(ConfigError::new("simulations", "must be at least 1, got 0"));
-        }
-        if self.depth == 0 {
-            return Err(ConfigError::new("depth", "must be at least 1, got 0"));
-        }
-        check_range("valid_edge", self.valid_edge, 0.0, 1.0)?;
-        check_range("random_behaviour", self.random_behaviour, 0.0, 1.0)?;
-        check_range("epsilon", self.epsilon, f64::MIN_POSITIVE, 1.0)?;
-        check_range("exploration", self.exploration, 0.0, f64::MAX)
+        check_count(
+            "simulations",
+            self.simulations as u64,
+            1,
+            Self::MAX_SIMULATIONS as u64,
+        )?;
+        check_count("depth", self.depth as u64, 1, Self::MAX_DEPTH as u64)?;
+        check_probability("valid_edge", self.valid_edge)?;
+        check_probability("random_behaviour", self.random_behaviour)?;
+        check_positive("epsilon", self.epsilon, 1.0)?;
+        check_number("exploration", self.exploration, 0.0, 100.0)
     }
 }
 
@@ -450,7 +462,7 @@ mod tests {
             epsilon: 0.0,
             ..MctsConfig::default()
         };
-        assert_eq!(bad.validate().unwrap_err().field, "epsilon");
+        assert_eq!(bad.validate().unwrap_err().key, "epsilon");
     }
 
     #[test]

@@ -323,9 +323,9 @@ fn table_identities(vocabulary: &Vocabulary) -> Option<&[Identity]> {
 /// Adam with the config's betas and ε (burn's default ε is 1e-5, the paper's 1e-8).
 fn adam(config: &AttentionConfig) -> ModuleOptimizer {
     AdamConfig::new()
-        .with_beta_1(config.adam_betas.0)
-        .with_beta_2(config.adam_betas.1)
-        .with_epsilon(config.adam_eps)
+        .with_beta_1(config.adam_betas.0 as f32)
+        .with_beta_2(config.adam_betas.1 as f32)
+        .with_epsilon(config.adam_eps as f32)
         .init()
 }
 

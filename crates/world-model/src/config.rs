@@ -1,10 +1,9 @@
 //! The attention model's hyper-parameters, with the paper's values as defaults.
 
 use mead_abstraction::DEFAULT_RHO_EPSILON;
+use mead_abstraction::config::{ConfigError, check_count, check_number, check_positive};
 use mead_abstraction::embedding::PAPER_DIM;
 use serde::{Deserialize, Serialize};
-
-use crate::WorldModelError;
 
 /// Where an identity's input vector comes from (paper App. "GloVe Semantic Embedding").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -33,6 +32,11 @@ pub struct AttentionConfig {
     pub identity_dim: usize,
     /// Frozen text-derived identity embeddings (paper default) or trainable N(0, 1) ones.
     pub identity_embedding: IdentityEmbeddingKind,
+    /// The text embedding (ours; the paper averages GloVe vectors) averages the words of an
+    /// identity's description, its last word (the head noun: "oak wand", "jungle boots")
+    /// counting this many times, so that unseen appearances of a known kind of object land
+    /// near the seen ones, as GloVe's semantic neighbours do; 1 is a plain mean (ours: 3).
+    pub identity_head_weight: f64,
     /// Width of both layers of the shared ReLU MLP, d_emb (paper: 128).
     pub d_hidden: usize,
     /// Width d_k of the keys, queries and values (paper: 256).
@@ -40,9 +44,9 @@ pub struct AttentionConfig {
     /// Adam learning rate (paper: 1e-4).
     pub learning_rate: f64,
     /// Adam (β₁, β₂) (paper: (0.9, 0.999)).
-    pub adam_betas: (f32, f32),
+    pub adam_betas: (f64, f64),
     /// Adam ε (paper: 1e-8; burn's own default is 1e-5).
-    pub adam_eps: f32,
+    pub adam_eps: f64,
     /// Largest number of unique (X, b) pairs per optimizer step; all pairs are used when
     /// there are fewer (paper: 2048).
     pub max_batch: usize,
@@ -73,6 +77,7 @@ impl Default for AttentionConfig {
         Self {
             identity_dim: PAPER_DIM,
             identity_embedding: IdentityEmbeddingKind::FrozenText,
+            identity_head_weight: 3.0,
             d_hidden: 128,
             d_k: 256,
             learning_rate: 1e-4,
@@ -92,89 +97,82 @@ impl Default for AttentionConfig {
 }
 
 impl AttentionConfig {
+    /// The text embedding of identities this config names: the hashed embedding of the
+    /// description, `identity_dim` wide, with `identity_head_weight`.
+    pub fn text_embedder(&self) -> std::sync::Arc<dyn mead_abstraction::IdentityEmbedder> {
+        std::sync::Arc::new(
+            mead_abstraction::HashedTextEmbedder::new(self.identity_dim)
+                .with_head_weight(self.identity_head_weight),
+        )
+    }
+
     /// The width of one item (or behaviour) input vector: identity plus attribute block.
     pub fn d_in(&self) -> usize {
         2 * self.identity_dim
     }
 
+    /// The widest identity embedding, MLP or projection a config may ask for.
+    pub const MAX_WIDTH: usize = 8192;
+    /// The largest batch a config may ask for.
+    pub const MAX_BATCH: usize = 1 << 20;
+    /// The most optimizer steps per fit a config may ask for.
+    pub const MAX_STEPS: usize = 100_000_000;
+
     /// Checks every field's range; the error names the first offending field.
-    pub fn validate(&self) -> Result<(), WorldModelError> {
-        fn bad(field: &'static str, reason: impl Into<String>) -> WorldModelError {
-            WorldModelError::InvalidConfig {
-                field,
-                reason: reason.into(),
-            }
-        }
-        let positive = [
-            ("identity_dim", self.identity_dim),
-            ("d_hidden", self.d_hidden),
-            ("d_k", self.d_k),
-            ("max_batch", self.max_batch),
-            ("max_steps", self.max_steps),
-        ];
-        for (field, value) in positive {
-            if value == 0 {
-                return Err(bad(field, "must be positive"));
-            }
-        }
-        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
-            return Err(bad(
-                "learning_rate",
-                format!("must be a positive number, got {}", self.learning_rate),
-            ));
-        }
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let width = Self::MAX_WIDTH as u64;
+        check_count("identity_dim", self.identity_dim as u64, 1, width)?;
+        check_positive("identity_head_weight", self.identity_head_weight, 1e6)?;
+        check_count("d_hidden", self.d_hidden as u64, 1, width)?;
+        check_count("d_k", self.d_k as u64, 1, width)?;
+        check_positive("learning_rate", self.learning_rate, 1.0)?;
         let (b1, b2) = self.adam_betas;
         if !((0.0..1.0).contains(&b1) && (0.0..1.0).contains(&b2)) {
-            return Err(bad(
+            return Err(ConfigError::new(
                 "adam_betas",
-                format!("must both lie in [0, 1), got ({b1}, {b2})"),
+                format!("must both lie in [0, 1), got [{b1}, {b2}]"),
             ));
         }
-        if !(self.adam_eps.is_finite() && self.adam_eps > 0.0) {
-            return Err(bad(
-                "adam_eps",
-                format!("must be a positive number, got {}", self.adam_eps),
-            ));
-        }
-        if !(self.rho_epsilon.is_finite() && self.rho_epsilon > 0.0) {
-            return Err(bad(
-                "rho_epsilon",
-                format!("must be a positive number, got {}", self.rho_epsilon),
-            ));
-        }
-        if self.min_steps > self.max_steps {
-            return Err(bad(
-                "min_steps",
-                format!(
-                    "({}) must not exceed max_steps ({})",
-                    self.min_steps, self.max_steps
-                ),
-            ));
-        }
-        if !(self.target_accuracy > 0.0 && self.target_accuracy <= 1.0) {
-            return Err(bad(
-                "target_accuracy",
-                format!("must lie in (0, 1], got {}", self.target_accuracy),
-            ));
-        }
-        for (field, s) in [
+        check_positive("adam_eps", self.adam_eps, 1.0)?;
+        check_count(
+            "max_batch",
+            self.max_batch as u64,
+            1,
+            Self::MAX_BATCH as u64,
+        )?;
+        check_positive("rho_epsilon", self.rho_epsilon, 1.0)?;
+        let max_steps = Self::MAX_STEPS as u64;
+        check_count("max_steps", self.max_steps as u64, 1, max_steps)?;
+        check_count("min_steps", self.min_steps as u64, 0, self.max_steps as u64).map_err(
+            |_| {
+                ConfigError::new(
+                    "min_steps",
+                    format!(
+                        "({}) must not exceed max_steps ({})",
+                        self.min_steps, self.max_steps
+                    ),
+                )
+            },
+        )?;
+        check_positive("target_accuracy", self.target_accuracy, 1.0)?;
+        for (key, s) in [
             ("accuracy_smoothing", self.accuracy_smoothing),
             ("plateau_smoothing", self.plateau_smoothing),
         ] {
             if !(0.0..1.0).contains(&s) {
-                return Err(bad(field, format!("must lie in [0, 1), got {s}")));
+                return Err(ConfigError::new(
+                    key,
+                    format!("must lie in [0, 1), got {s}"),
+                ));
             }
         }
-        if !(self.plateau_tolerance.is_finite() && self.plateau_tolerance >= 0.0) {
-            return Err(bad(
-                "plateau_tolerance",
-                format!(
-                    "must be a non-negative number, got {}",
-                    self.plateau_tolerance
-                ),
-            ));
-        }
-        Ok(())
+        check_count(
+            "plateau_patience",
+            self.plateau_patience as u64,
+            0,
+            max_steps,
+        )?;
+        check_number("plateau_tolerance", self.plateau_tolerance, 0.0, 1.0)
     }
 }
 

@@ -5,14 +5,10 @@ use std::path::PathBuf;
 /// Everything that can go wrong building, fitting, saving or loading a world model.
 #[derive(Debug, thiserror::Error)]
 pub enum WorldModelError {
-    /// A configuration value is out of range; `field` names the key.
-    #[error("invalid world-model config: `{field}` {reason}")]
-    InvalidConfig {
-        /// The offending field of [`AttentionConfig`](crate::AttentionConfig).
-        field: &'static str,
-        /// Why the value is refused.
-        reason: String,
-    },
+    /// A configuration value of [`AttentionConfig`](crate::AttentionConfig) is out of range
+    /// (the error names the key).
+    #[error("invalid world-model config: {0}")]
+    InvalidConfig(#[from] mead_abstraction::ConfigError),
     /// The identity embedder's width differs from the config's `identity_dim`.
     #[error(
         "the identity embedder gives {found}-d vectors but the config's `identity_dim` is {expected}"

@@ -115,6 +115,7 @@ pub mod recipes;
 pub mod rollout;
 mod spawn;
 mod task;
+mod task_file;
 pub mod world;
 
 pub use behaviours::CraftingBehaviours;
@@ -127,4 +128,5 @@ pub use obs::{HashedWords, ObsEncoder, SymbolicEncoder, WordEmbedding};
 pub use recipes::{NameId, NameKind, RecipeBook, RecipeError, Rule, Verb};
 pub use spawn::{Scenario, ScenarioError};
 pub use task::{CraftingAbMdp, CraftingTask, make_abmdp, make_world_abmdp, world_goal};
+pub use task_file::{CraftingWorldTask, TaskFileError};
 pub use world::{Spawn, SpawnSpec, World};

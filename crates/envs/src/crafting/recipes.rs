@@ -151,6 +151,12 @@ pub enum RecipeError {
         /// What is wrong.
         problem: String,
     },
+    /// A task file's `[task]` table is malformed.
+    #[error("the [task] table: {problem}")]
+    Task {
+        /// What is wrong.
+        problem: String,
+    },
     /// A spawn is malformed.
     #[error("spawn #{number} ({goal:?}), field `{field}`: {problem}")]
     Spawn {

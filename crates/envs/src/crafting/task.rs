@@ -9,6 +9,7 @@ use super::behaviours::CraftingBehaviours;
 use super::env::{CraftingConfig, CraftingEnv};
 use super::map::{AbstractionConfig, AttributeKind, CraftingMap, spawn_goal};
 use super::recipes::RecipeBook;
+use super::task_file::CraftingWorldTask;
 use super::world::World;
 
 /// A crafting environment wrapped as an Ab-MDP with the scripted abstraction.
@@ -73,7 +74,7 @@ impl CraftingTask {
         }
     }
 
-    /// The embedded spawn file (`crates/envs/data/crafting/<slug>.toml`).
+    /// The embedded task file (`crates/envs/data/crafting/<slug>.toml`).
     pub const fn spawn_file(self) -> &'static str {
         match self {
             CraftingTask::TwoSteps => include_str!("../../data/crafting/2-steps.toml"),
@@ -85,54 +86,48 @@ impl CraftingTask {
         }
     }
 
-    /// The task's game settings: the defaults, with fonts that close at the first craft
-    /// for stairs-and-door.
-    pub fn config(self) -> CraftingConfig {
-        CraftingConfig {
-            close_fonts_on_craft: self == CraftingTask::StairsAndDoor,
-            ..CraftingConfig::default()
-        }
-    }
-
-    /// What the task's attributes say: presence, or inventory counts for stairs-and-door.
-    pub fn attributes(self) -> AttributeKind {
-        match self {
-            CraftingTask::StairsAndDoor => AttributeKind::Count,
-            _ => AttributeKind::Presence,
-        }
-    }
-
-    /// The task's abstraction with `behaviour_items` items per behaviour (1 or 2) and its
-    /// [`attributes`](Self::attributes).
-    pub fn abstraction(self, behaviour_items: u8) -> AbstractionConfig {
-        AbstractionConfig {
-            attributes: self.attributes(),
-            behaviour_items,
-            ..AbstractionConfig::default()
-        }
-    }
-
-    /// The task's world: the canonical recipe book and the task's spawns (built once).
-    pub fn world(self) -> Arc<World> {
-        static WORLDS: [OnceLock<Arc<World>>; 4] = [
+    /// The task as its file defines it, read (once) by the loader of any task file against
+    /// the canonical rules.
+    pub fn setup(self) -> &'static CraftingWorldTask {
+        static TASKS: [OnceLock<CraftingWorldTask>; 4] = [
             OnceLock::new(),
             OnceLock::new(),
             OnceLock::new(),
             OnceLock::new(),
         ];
-        let cell = &WORLDS[self as usize];
-        Arc::clone(cell.get_or_init(|| {
-            let world = World::with_spawns_toml(RecipeBook::canonical(), self.spawn_file())
-                .expect("the embedded spawn files are valid (a unit test loads them)");
-            Arc::new(world)
-        }))
+        TASKS[self as usize].get_or_init(|| {
+            CraftingWorldTask::parse(self.spawn_file(), RecipeBook::canonical())
+                .expect("the embedded task files are valid (a unit test loads them)")
+        })
+    }
+
+    /// The task's game settings (its file's `[task]` table: fonts that close at the first
+    /// craft for stairs-and-door).
+    pub fn config(self) -> CraftingConfig {
+        self.setup().config
+    }
+
+    /// What the task's attributes say: presence, or inventory counts for stairs-and-door.
+    pub fn attributes(self) -> AttributeKind {
+        self.setup().attributes
+    }
+
+    /// The task's abstraction with `behaviour_items` items per behaviour (1 or 2) and its
+    /// [`attributes`](Self::attributes).
+    pub fn abstraction(self, behaviour_items: u8) -> AbstractionConfig {
+        self.setup().abstraction(behaviour_items)
+    }
+
+    /// The task's world: the canonical recipe book and the task's spawns (built once).
+    pub fn world(self) -> Arc<World> {
+        Arc::clone(&self.setup().world)
     }
 
     /// The task's goal over abstract states: its goal item in the inventory (for 4 Steps,
     /// either product; only the sampled goal's station exists, so only that one is reachable;
     /// for stairs-and-door, one of each).
     pub fn goal(self) -> Goal {
-        world_goal(&self.world(), self.attributes())
+        self.setup().goal()
     }
 }
 

@@ -72,6 +72,10 @@ struct RawWorld {
 struct RawSpawns {
     #[serde(default)]
     spawn: Vec<toml::Table>,
+    /// A task file's settings (read by [`CraftingWorldTask`](super::CraftingWorldTask)).
+    #[serde(default)]
+    #[allow(dead_code)]
+    task: Option<toml::Table>,
 }
 
 struct SpawnCtx<'a> {
@@ -290,7 +294,8 @@ impl World {
         World::new(book, &spawns)
     }
 
-    /// Reads a spawn file (`[[spawn]]` tables only) against an existing recipe book.
+    /// Reads a spawn file (`[[spawn]]` tables, and a task file's optional `[task]` table,
+    /// which this ignores) against an existing recipe book.
     pub fn with_spawns_toml(book: RecipeBook, text: &str) -> Result<World, RecipeError> {
         let raw: RawSpawns = toml::from_str(text)?;
         let spawns = parse_spawn_tables(&raw.spawn)?;

@@ -1,16 +1,15 @@
 //! What the behaviour examples share: a MiniHack-lite task's Ab-MDP on its scripted
-//! behaviours or on a trained behaviour policy.
+//! behaviours or on a trained behaviour policy, through the task builder.
 
 use std::sync::Arc;
 
-use mead_abstraction::{AbMdp, Behaviours, ObjectMap};
-use mead_envs::minihack::{
-    LiteEnv, MiniHackBehaviours, MiniHackEnv, MiniHackMap, MiniHackPolicyInput, NleObs, Task,
-};
-use mead_low_level::{LearnedBehaviours, Ppo};
+use mead_abstraction::AbstractEnv;
+use mead_envs::minihack::{MiniHackPolicyInput, Task};
+use mead_envs::{BehaviourSource, TaskOptions};
+use mead_low_level::Ppo;
 
 /// The Ab-MDP of a MiniHack-lite task on behaviours chosen at run time.
-pub type LiteAbMdp = AbMdp<MiniHackEnv, MiniHackMap, Box<dyn Behaviours<NleObs>>>;
+pub type LiteAbMdp = Box<dyn AbstractEnv>;
 
 /// `task`'s Ab-MDP (k = 8) on its scripted behaviours when `source` is "scripted", else on the
 /// policy saved in the directory `source`, acting greedily or by sampling (`greedy`).
@@ -19,22 +18,15 @@ pub fn lite_abmdp(
     source: &str,
     greedy: bool,
 ) -> Result<LiteAbMdp, Box<dyn std::error::Error>> {
-    let map = MiniHackMap::new(task);
-    let behaviours: Box<dyn Behaviours<NleObs>> = if source == "scripted" {
-        Box::new(MiniHackBehaviours::new(task, 1))
+    let spec = mead_envs::lookup(&format!("minihack/{}", task.slug()))?;
+    let behaviours = if source == "scripted" {
+        BehaviourSource::Scripted
     } else {
-        let policy = Arc::new(Ppo::load(source, 1)?);
-        let input = Arc::new(MiniHackPolicyInput::new(task));
-        let attributes = map.attributes().len();
-        Box::new(LearnedBehaviours::new::<NleObs>(
-            policy,
-            input,
-            task.actions().len(),
-            attributes,
+        BehaviourSource::Learned {
+            policy: Arc::new(Ppo::load(source, 1)?),
             greedy,
-            1,
-        )?)
+            radius: MiniHackPolicyInput::DEFAULT_RADIUS as u32,
+        }
     };
-    let env = MiniHackEnv::Lite(Box::new(LiteEnv::new(task)));
-    Ok(AbMdp::new(env, map, behaviours, 8)?)
+    Ok(spec.build(&TaskOptions::new(1, 8).with_behaviours(behaviours))?)
 }

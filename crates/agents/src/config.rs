@@ -1,0 +1,130 @@
+//! [`AgentsConfig`]: every agent's settings, each section owned by the crate whose type it is
+//! and checked by that type's own `validate` — the `[agent]`, `[mcts]`, `[dijkstra]`,
+//! `[model]`, `[count]` and `[ppo]` sections of an experiment file.
+
+use mead_abstraction::ConfigError;
+use mead_abstraction::config::{check_count, check_number};
+use mead_planners::{DijkstraConfig, MctsConfig};
+use mead_world_model::AttentionConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::{CountConfig, PpoBaselineConfig, agent_kind, learner_kind};
+
+/// `[agent]`: which agent runs, its schedule, and what every kind shares.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AgentSection {
+    /// The agent: a name of [`AGENT_KINDS`](crate::AGENT_KINDS) ("mead").
+    pub kind: String,
+    /// Exploration (or training) frames in all, primitive steps (50 000).
+    pub total_frames: u64,
+    /// Frames between two evaluations (paper: 2500).
+    pub frames_per_round: u64,
+    /// Evaluation episodes per round; their frames are counted apart (paper: 100).
+    pub eval_episodes: usize,
+    /// The max-k Ab-MDP's k: a transition ends after k unchanged primitive steps (paper: 8).
+    pub k: u32,
+    /// The success model of a model-based agent: a name of [`LEARNERS`](crate::LEARNERS)
+    /// ("attention", the paper's discriminative model).
+    pub model: String,
+    /// Weight, in tries, of the model against an evaluation episode's own outcomes
+    /// ([`EpisodeMemory`](crate::EpisodeMemory); ours, 2; 0 is the paper's plain replanning).
+    pub episode_memory: f64,
+}
+
+impl Default for AgentSection {
+    fn default() -> Self {
+        Self {
+            kind: "mead".into(),
+            total_frames: 50_000,
+            frames_per_round: 2500,
+            eval_episodes: 100,
+            k: mead_abstraction::DEFAULT_K,
+            model: "attention".into(),
+            episode_memory: 2.0,
+        }
+    }
+}
+
+impl AgentSection {
+    /// The most frames a run may ask for.
+    pub const MAX_FRAMES: u64 = 100_000_000_000;
+
+    /// Checks every field's range and that the kind and the model exist.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        agent_kind(&self.kind)?;
+        learner_kind(&self.model)?;
+        check_count("total_frames", self.total_frames, 1, Self::MAX_FRAMES)?;
+        check_count(
+            "frames_per_round",
+            self.frames_per_round,
+            1,
+            Self::MAX_FRAMES,
+        )?;
+        check_count("eval_episodes", self.eval_episodes as u64, 1, 1_000_000)?;
+        check_count("k", u64::from(self.k), 1, 100_000)?;
+        check_number("episode_memory", self.episode_memory, 0.0, 1e9)
+    }
+}
+
+/// Every agent's settings; `Default` is the paper's where it gives them (each field's type
+/// says which of its values are ours), and what this project measured elsewhere.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AgentsConfig {
+    /// Which agent, its schedule.
+    pub agent: AgentSection,
+    /// MCTS exploration (MEAD).
+    pub mcts: MctsConfig,
+    /// Dijkstra evaluation (MEAD).
+    pub dijkstra: DijkstraConfig,
+    /// The discriminative attention model (`agent.model = "attention"`).
+    pub model: AttentionConfig,
+    /// The non-parametric count model (`agent.model = "count"`).
+    pub count: CountConfig,
+    /// The PPO baseline (`agent.kind = "ppo"`).
+    pub ppo: PpoBaselineConfig,
+}
+
+impl AgentsConfig {
+    /// Checks every section with its own `validate`, then what the agent kind asks of them;
+    /// the error names the key as the TOML spells it ("mcts.epsilon").
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.agent.validate().map_err(|e| e.within("agent"))?;
+        self.mcts.validate().map_err(|e| e.within("mcts"))?;
+        self.dijkstra.validate().map_err(|e| e.within("dijkstra"))?;
+        self.model.validate().map_err(|e| e.within("model"))?;
+        self.count.validate().map_err(|e| e.within("count"))?;
+        self.ppo.validate().map_err(|e| e.within("ppo"))?;
+        (agent_kind(&self.agent.kind)?.check)(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_are_valid_and_errors_name_the_section_and_key() {
+        AgentsConfig::default().validate().unwrap();
+        let mut c = AgentsConfig::default();
+        c.mcts.epsilon = 5.0;
+        let err = c.validate().unwrap_err();
+        assert_eq!(err.key, "mcts.epsilon");
+        assert!(err.reason.contains("(0, 1]"), "{err}");
+        let mut c = AgentsConfig::default();
+        c.agent.eval_episodes = 0;
+        assert_eq!(c.validate().unwrap_err().key, "agent.eval_episodes");
+        let mut c = AgentsConfig::default();
+        c.agent.kind = "dreamer".into();
+        let err = c.validate().unwrap_err();
+        assert_eq!(err.key, "agent.kind");
+        assert!(
+            err.reason.contains("mead") && err.reason.contains("ppo"),
+            "{err}"
+        );
+        let mut c = AgentsConfig::default();
+        c.ppo.learner.n_minibatches = 7;
+        assert_eq!(c.validate().unwrap_err().key, "ppo.learner.n_minibatches");
+    }
+}
