@@ -35,6 +35,7 @@ pub struct AgentKind {
 /// Every agent kind.
 pub const AGENT_KINDS: &[AgentKind] = &[
     crate::mead::MEAD,
+    crate::random_explore::RANDOM_EXPLORE,
     crate::ppo_baseline::PPO,
 ];
 

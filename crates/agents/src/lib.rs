@@ -52,6 +52,7 @@ mod learners;
 mod mead;
 mod memory;
 mod ppo_baseline;
+mod random_explore;
 mod rounds;
 
 pub use config::{AgentSection, AgentsConfig};
