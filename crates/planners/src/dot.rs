@@ -106,7 +106,9 @@ mod tests {
                 behaviour: behaviour(0, 2, 4),
                 prob: 0.9312,
             }],
-            truncated: false,
+            starts: 1,
+            origin: vec![0, 0],
+            ..WorldGraph::default()
         };
         let attrs = ["in_world", "on_hero", "in_inventory", "levitating"];
         let dot = graph.to_dot(names, &attrs);
@@ -125,6 +127,8 @@ mod tests {
         assert_eq!(escape("a\"b\\c\nd\r"), "a\\\"b\\\\c\\nd");
         let empty = WorldGraph {
             nodes: vec![AbstractState::default()],
+            starts: 1,
+            origin: vec![0],
             ..WorldGraph::default()
         };
         assert!(

@@ -79,6 +79,8 @@ mod toy;
 pub use candidates::{Candidates, SingleItemBehaviours, TwoItemBehaviours};
 pub use config::ConfigError;
 pub use dijkstra::{DijkstraConfig, Plan, plan_to_goal};
-pub use graph::{Edge, WorldGraph, extract_world_graph};
+pub use graph::{
+    Edge, StrongestCandidate, WorldGraph, extract_world_graph, extract_world_graph_from,
+};
 pub use mcts::{Decision, Mcts, MctsConfig, Reason, RootChild};
 pub use reward::{VisitCounts, intrinsic_reward, max_intrinsic_reward};
