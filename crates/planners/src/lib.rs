@@ -7,8 +7,9 @@
 //! most probable [`Plan`] to a [`Goal`] (edge weight −log f, the agent executes only the first
 //! behaviour and replans); [`Mcts`] picks the behaviour that leads, in the model's imagination,
 //! towards the least-visited (X, b) pairs, scored by the [`intrinsic_reward`] over real
-//! [`VisitCounts`]; [`extract_world_graph`] collects the high-probability edges for inspection
-//! and writes them as Graphviz DOT.
+//! [`VisitCounts`]; [`extract_world_graph_from`] collects the high-probability edges reachable
+//! from some start states for inspection, and [`WorldGraph::to_dot`] writes them as Graphviz
+//! DOT, each node labelled with what differs from its start, and says why when it is empty.
 //!
 //! The defaults of [`DijkstraConfig`] and [`MctsConfig`] are the paper's (App. "Training
 //! Details and Hyperparameters"). Everything is deterministic: the only randomness is the
@@ -20,7 +21,7 @@
 //! use mead_abstraction::{AbstractState, Attribute, Behaviour, Goal, Identity, Item};
 //! use mead_abstraction::{SuccessModel, TransitionStats};
 //! use mead_planners::{Candidates, DijkstraConfig, Mcts, MctsConfig, SingleItemBehaviours};
-//! use mead_planners::{extract_world_graph, plan_to_goal};
+//! use mead_planners::{extract_world_graph, extract_world_graph_from, plan_to_goal};
 //!
 //! const IN_WORLD: Attribute = Attribute(0);
 //! const IN_INVENTORY: Attribute = Attribute(2);
@@ -59,7 +60,15 @@
 //! assert_eq!(graph.nodes.len(), 3);
 //! let names = ["in_world", "on_hero", "in_inventory", "levitating", "used"];
 //! let dot = graph.to_dot(|_| "ebony wand".to_owned(), &names);
-//! assert!(dot.contains("ebony wand → used (0.80)"));
+//! assert!(dot.contains("ebony wand: in_inventory → used (0.80)"));
+//! assert!(dot.contains("+ ebony wand: used"));
+//!
+//! // An empty graph says what came closest: here the pick-up, at f = 0.9.
+//! let strict = extract_world_graph_from(&Wand, &candidates, &[start.clone()], 0.95, 100);
+//! assert!(strict.edges.is_empty());
+//! let notes = strict.notes(|_| "ebony wand".to_owned(), &names);
+//! let closest = "the largest f among them is 0.900, for ebony wand: in_world → in_inventory";
+//! assert!(notes[0].contains(closest));
 //! ```
 //!
 //! [`SuccessModel`]: mead_abstraction::SuccessModel
