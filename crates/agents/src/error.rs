@@ -36,3 +36,18 @@ pub enum AgentError {
     #[error("the {0} agent keeps no checkpoint")]
     NoCheckpoint(&'static str),
 }
+
+impl AgentError {
+    /// Whether the environment lost the episode ([`EnvError::Interrupted`]) and is usable
+    /// again after a reset.
+    ///
+    /// [`EnvError::Interrupted`]: mead_abstraction::EnvError::Interrupted
+    pub fn is_interrupted(&self) -> bool {
+        matches!(
+            self,
+            AgentError::AbMdp(mead_abstraction::AbMdpError::Env(
+                mead_abstraction::EnvError::Interrupted { .. }
+            ))
+        )
+    }
+}

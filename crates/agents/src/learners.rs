@@ -13,6 +13,10 @@ use serde::{Deserialize, Serialize};
 use crate::learner::{FitSummary, Learner, accuracy};
 use crate::{AgentError, AgentsConfig};
 
+/// Builds a learner from the config, for a number of attributes, its initial weights drawn
+/// from a seed.
+pub type LearnerBuildFn = fn(&AgentsConfig, usize, u64) -> Result<Box<dyn Learner>, AgentError>;
+
 /// One kind of learner: its name in `[agent] model`, and how it is built.
 pub struct LearnerKind {
     /// Its name.
@@ -21,7 +25,7 @@ pub struct LearnerKind {
     pub about: &'static str,
     /// Builds it from the config, for `num_attributes` attributes; `seed` draws its initial
     /// weights.
-    pub build: fn(&AgentsConfig, usize, u64) -> Result<Box<dyn Learner>, AgentError>,
+    pub build: LearnerBuildFn,
 }
 
 /// Every learner: a new one is a file in this crate and a line here.

@@ -61,11 +61,12 @@ pub use explorer::{Explorer, ExplorerKind};
 pub use kinds::{AGENT_KINDS, AgentKind, BuildFn, agent_kind, build_agent};
 pub use learner::{FitSummary, Learner, accuracy};
 pub use learners::{
-    AttentionLearner, CountConfig, CountLearner, LEARNERS, LearnerKind, learner_kind,
+    AttentionLearner, CountConfig, CountLearner, LEARNERS, LearnerBuildFn, LearnerKind,
+    learner_kind,
 };
 pub use mead::{
-    EvalEpisode, MAX_CONSECUTIVE_INTERRUPTIONS, MODEL_DIR, MeadAgent, MeadConfig, RoundMetrics,
-    RoundReport, TraceStep,
+    DynMeadAgent, EvalEpisode, MAX_CONSECUTIVE_INTERRUPTIONS, MODEL_DIR, MeadAgent, MeadConfig,
+    RoundMetrics, RoundReport, TraceStep,
 };
 pub use memory::{Corrected, EpisodeMemory};
 pub use ppo_baseline::{AbMdpLearningEnv, PPO_DIR, PpoAgent, PpoAgentConfig, PpoBaselineConfig};

@@ -5,8 +5,7 @@ use std::collections::BTreeSet;
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
 use mead_abstraction::{
-    AbMdpError, AbstractEnv, AbstractState, Attribute, Behaviour, EnvError, Goal, Identity,
-    SuccessModel, TransitionStats,
+    AbstractEnv, AbstractState, Attribute, Behaviour, Goal, Identity, SuccessModel, TransitionStats,
 };
 use mead_planners::{DijkstraConfig, Plan, plan_to_goal};
 use rand_chacha::rand_core::Rng as _;
@@ -37,6 +36,10 @@ pub(crate) fn explore_and_eval_seeds(_: &AgentsConfig, seed: u64) -> Vec<u64> {
     vec![seeds.next_u64(), seeds.next_u64()]
 }
 
+/// MEAD as the agent builder makes it: on the registry's Ab-MDPs, with the learner the
+/// config names.
+pub type DynMeadAgent = MeadAgent<Box<dyn AbstractEnv>, Box<dyn Learner>>;
+
 /// The MEAD agent of `config` exploring with `explorer` on `[explore, eval]`.
 pub(crate) fn build_mead(
     config: &AgentsConfig,
@@ -44,7 +47,7 @@ pub(crate) fn build_mead(
     abmdps: Vec<Box<dyn AbstractEnv>>,
     goal: &Goal,
     seed: u64,
-) -> Result<MeadAgent<Box<dyn AbstractEnv>, Box<dyn Learner>>, AgentError> {
+) -> Result<DynMeadAgent, AgentError> {
     let [explore, eval]: [Box<dyn AbstractEnv>; 2] = abmdps
         .try_into()
         .map_err(|_| AgentError::Config("MEAD runs on two Ab-MDPs".into()))?;
@@ -548,10 +551,6 @@ impl<A: AbstractEnv, L: Learner> RoundAgent for MeadAgent<A, L> {
         &self.eval
     }
 
-    fn sample_starts(&mut self, n: usize) -> Result<Vec<AbstractState>, AgentError> {
-        (0..n).map(|_| self.sample_start()).collect()
-    }
-
     fn world_model(&self) -> Option<&dyn SuccessModel> {
         Some(self.learner.model())
     }
@@ -581,10 +580,7 @@ struct ExploreLog {
 
 /// Whether the environment lost the episode (and is usable after a reset).
 fn is_interrupted(e: &AgentError) -> bool {
-    matches!(
-        e,
-        AgentError::AbMdp(AbMdpError::Env(EnvError::Interrupted { .. }))
-    )
+    e.is_interrupted()
 }
 
 /// Gives up once [`MAX_CONSECUTIVE_INTERRUPTIONS`] episodes in a row were lost.

@@ -27,8 +27,8 @@ use mead_abstraction::config::{check_count, check_positive};
 use mead_abstraction::embedding::{HashedTextEmbedder, IdentityEmbedder};
 use mead_abstraction::rng::{ComponentRng, component_rng};
 use mead_abstraction::{
-    AbMdpError, AbstractEnv, AbstractState, AbstractStep, Attribute, Behaviour, ConfigError,
-    EnvError, Goal, Identity, Item,
+    AbMdpError, AbstractEnv, AbstractStep, Attribute, Behaviour, ConfigError, EnvError, Goal,
+    Identity, Item,
 };
 use mead_low_level::{
     LearningEnv, Network, Outcome, Ppo, PpoConfig, PpoError, SetAttentionConfig, SyncVecEnv,
@@ -505,15 +505,6 @@ impl<A: AbstractEnv> RoundAgent for PpoAgent<A> {
 
     fn eval_abmdp(&self) -> &dyn AbstractEnv {
         self.eval.abmdp()
-    }
-
-    fn sample_starts(&mut self, n: usize) -> Result<Vec<AbstractState>, AgentError> {
-        (0..n)
-            .map(|_| {
-                let seed = self.eval_seeds.next_u64();
-                Ok(self.eval.abmdp.reset(seed)?.clone())
-            })
-            .collect()
     }
 
     /// Saves the trained learner into `dir/ppo/`.

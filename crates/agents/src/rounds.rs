@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use mead_abstraction::{AbstractEnv, AbstractState, SuccessModel, TransitionStats};
+use mead_abstraction::{AbstractEnv, SuccessModel, TransitionStats};
 
 use crate::{AgentError, RoundReport, TraceStep};
 
@@ -22,9 +22,6 @@ pub trait RoundAgent {
     /// The Ab-MDP the agent is evaluated in (it names identities and attributes, and gives
     /// the candidates of any state).
     fn eval_abmdp(&self) -> &dyn AbstractEnv;
-
-    /// `n` fresh evaluation start states (for drawing the learned world graph).
-    fn sample_starts(&mut self, n: usize) -> Result<Vec<AbstractState>, AgentError>;
 
     /// The success model the agent plans with; `None` for a model-free agent.
     fn world_model(&self) -> Option<&dyn SuccessModel> {

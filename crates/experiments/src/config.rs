@@ -80,6 +80,9 @@ pub struct OutputSection {
     pub graph_threshold: f64,
     /// The world graph stops growing at this many states (200).
     pub graph_max_nodes: usize,
+    /// The world graph starts from the first two states of this many fresh evaluation
+    /// episodes (4).
+    pub graph_episodes: usize,
 }
 
 impl Default for OutputSection {
@@ -87,6 +90,7 @@ impl Default for OutputSection {
         Self {
             graph_threshold: 0.5,
             graph_max_nodes: 200,
+            graph_episodes: 4,
         }
     }
 }
@@ -95,7 +99,8 @@ impl OutputSection {
     /// Checks every field's range.
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_probability("graph_threshold", self.graph_threshold)?;
-        check_count("graph_max_nodes", self.graph_max_nodes as u64, 1, 1_000_000)
+        check_count("graph_max_nodes", self.graph_max_nodes as u64, 1, 1_000_000)?;
+        check_count("graph_episodes", self.graph_episodes as u64, 1, 1000)
     }
 }
 

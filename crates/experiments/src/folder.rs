@@ -17,6 +17,8 @@ pub const TIMING_FILE: &str = "timing.jsonl";
 pub const EPISODES_FILE: &str = "episodes.csv";
 /// The learned world graph (Graphviz DOT), written after the last round.
 pub const GRAPH_FILE: &str = "world_graph.dot";
+/// The world graph drawn as SVG, when Graphviz's `dot` is on the PATH.
+pub const GRAPH_SVG_FILE: &str = "world_graph.svg";
 /// Present once the run has finished.
 pub const DONE_FILE: &str = "done";
 

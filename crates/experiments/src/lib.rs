@@ -28,6 +28,7 @@ mod behaviours;
 mod config;
 mod error;
 mod folder;
+mod graph;
 mod plot;
 mod report;
 mod run;
@@ -40,7 +41,7 @@ pub use config::{DEFAULTS, ExperimentConfig, OutputSection};
 pub use error::ExperimentError;
 pub use folder::{
     CONFIG_FILE, DONE_FILE, EPISODES_FILE, EPISODES_HEADER, Existing, Found, GRAPH_FILE,
-    METRICS_FILE, RunFolder, TIMING_FILE,
+    GRAPH_SVG_FILE, METRICS_FILE, RunFolder, TIMING_FILE,
 };
 pub use mead_agents::{MODEL_DIR, PPO_DIR};
 pub use plot::{Curve, learning_curve_svg, mean_and_ci};

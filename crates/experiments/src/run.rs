@@ -4,16 +4,15 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use mead_abstraction::AbstractState;
 use mead_agents::{RoundAgent, RoundMetrics, build_agent};
 use mead_envs::{BehaviourSource, TaskOptions};
 use mead_low_level::BehaviourKind;
-use mead_planners::extract_world_graph;
 
 use crate::ExperimentError;
 use crate::behaviours::learned_behaviours;
 use crate::config::ExperimentConfig;
-use crate::folder::{Existing, GRAPH_FILE, METRICS_FILE, RunFolder};
+use crate::folder::{Existing, METRICS_FILE, RunFolder};
+use crate::graph::write_world_graph;
 use crate::plot::{Curve, learning_curve_svg};
 
 /// The learning-curve file of an experiment, across its seeds.
@@ -92,38 +91,10 @@ pub fn run_seed(
     if !drive(config, seed, opts, &mut folder, agent.as_mut())? {
         return Ok(());
     }
-    write_world_graph(config, &mut folder, agent.as_mut())?;
+    write_world_graph(config, seed, &folder, agent.as_mut())?;
     agent.save(folder.dir())?;
     folder.finish()?;
     Ok(())
-}
-
-/// Writes the world graph of an agent with a world model, from a fresh evaluation start.
-fn write_world_graph(
-    config: &ExperimentConfig,
-    folder: &mut RunFolder,
-    agent: &mut dyn RoundAgent,
-) -> Result<(), ExperimentError> {
-    if agent.world_model().is_none() {
-        return Ok(());
-    }
-    let starts = agent.sample_starts(1)?;
-    let (Some(model), Some(start)) = (agent.world_model(), starts.first()) else {
-        return Ok(());
-    };
-    let abmdp = agent.eval_abmdp();
-    let candidates = |x: &AbstractState| abmdp.candidates_of(x);
-    let graph = extract_world_graph(
-        &model,
-        &candidates,
-        start,
-        config.output.graph_threshold,
-        config.output.graph_max_nodes,
-    );
-    folder.write(
-        GRAPH_FILE,
-        &graph.to_dot(|id| abmdp.describe(id), abmdp.attributes()),
-    )
 }
 
 /// Runs `agent`'s rounds until its budget is spent (true) or `opts.max_rounds` stopped it

@@ -87,7 +87,7 @@ pub enum TaskFileError {
         line: Option<usize>,
         /// What is wrong.
         #[source]
-        source: RecipeError,
+        source: Box<RecipeError>,
     },
 }
 
@@ -143,7 +143,7 @@ impl CraftingWorldTask {
                 RecipeBook::from_toml(&text).map_err(|source| TaskFileError::Invalid {
                     path: recipes.to_owned(),
                     line: locate(&text, &source),
-                    source,
+                    source: Box::new(source),
                 })?
             }
         };
@@ -151,7 +151,7 @@ impl CraftingWorldTask {
         Self::parse(&text, book).map_err(|source| TaskFileError::Invalid {
             path: path.to_owned(),
             line: locate(&text, &source),
-            source,
+            source: Box::new(source),
         })
     }
 
