@@ -1,5 +1,6 @@
-//! Every experiment config shipped under `configs/` loads and validates, so a typo or an
-//! out-of-range value in one is caught by the tests rather than at the start of a long run.
+//! Every experiment config shipped under `configs/` loads and validates, and every crafting
+//! task file under a `worlds/` folder loads, so a typo or an out-of-range value in one is
+//! caught by the tests rather than at the start of a long run.
 
 use std::path::{Path, PathBuf};
 
@@ -26,12 +27,18 @@ fn tomls(dir: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
+/// Whether `path` is a crafting task file (in a `worlds/` folder), not an experiment config.
+fn is_world(path: &Path) -> bool {
+    path.components().any(|c| c.as_os_str() == "worlds")
+}
+
 #[test]
 fn every_shipped_config_loads() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
     let configs: Vec<PathBuf> = tomls(&root)
         .into_iter()
         .filter(|path| path.file_name().is_some_and(|name| name != "defaults.toml"))
+        .filter(|path| !is_world(path))
         .collect();
     assert!(configs.len() >= 20, "found only {configs:?}");
     let failures: Vec<String> = configs
@@ -44,4 +51,16 @@ fn every_shipped_config_loads() {
         })
         .collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn every_shipped_world_loads() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
+    let worlds: Vec<PathBuf> = tomls(&root).into_iter().filter(|p| is_world(p)).collect();
+    assert!(!worlds.is_empty(), "no task file under configs/**/worlds/");
+    for path in worlds {
+        if let Err(e) = mead_envs::crafting::CraftingWorldTask::load(&path, None) {
+            panic!("{e}");
+        }
+    }
 }

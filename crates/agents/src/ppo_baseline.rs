@@ -265,11 +265,11 @@ impl<A: AbstractEnv> AbMdpLearningEnv<A> {
         if items.len() > self.max_items {
             return Err(baseline_error(
                 format!(
-                    "the PPO baseline's observation holds at most {} items (`ppo.max_items`)",
+                    "the PPO baseline's observation holds at most {} items (`ppo.learner.network.set_attention.slots`)",
                     self.max_items
                 ),
                 format!(
-                    "the state {} has {} items; raise ppo.max_items",
+                    "the state {} has {} items; raise ppo.learner.network.set_attention.slots",
                     self.abmdp.state(),
                     items.len()
                 ),
@@ -635,6 +635,6 @@ mod tests {
         let mut env = wrap(freeze_wand(), 1);
         let (mut obs, mut mask) = (vec![0.0; env.obs_dim()], vec![false; env.num_actions()]);
         let err = env.reset(3, &mut obs, &mut mask).unwrap_err().to_string();
-        assert!(err.contains("ppo.max_items"), "{err}");
+        assert!(err.contains("set_attention.slots"), "{err}");
     }
 }

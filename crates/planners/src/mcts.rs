@@ -50,9 +50,9 @@ impl Default for MctsConfig {
 
 impl MctsConfig {
     /// The most simulations per decision a config may ask for.
-    pub const MAX_SIMULATIONS: usize = 100_000;
+    pub const MAX_SIMULATIONS: usize = 10_000;
     /// The deepest search a config may ask for.
-    pub const MAX_DEPTH: usize = 1000;
+    pub const MAX_DEPTH: usize = 64;
 
     /// `Ok` when every field is in range: 1 to [`MAX_SIMULATIONS`](Self::MAX_SIMULATIONS)
     /// simulations, a depth of 1 to [`MAX_DEPTH`](Self::MAX_DEPTH), probabilities in [0, 1],

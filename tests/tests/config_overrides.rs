@@ -1,0 +1,207 @@
+//! Random `--set` overrides of a smoke-sized config: each is refused with an error that names
+//! a key, before any folder is made, or the run starts (its first round runs, or it stops with
+//! an error that names the key at fault, as a PPO observation with too few item slots does
+//! at its first state) — never a panic, and never a folder left behind by a refusal.
+
+use std::path::{Path, PathBuf};
+
+use mead_experiments::{Existing, ExperimentConfig, RunOptions, run_seed};
+use proptest::prelude::*;
+use toml::Value;
+
+/// A smoke-sized MEAD run whose every other component is smoke-sized too, so that any
+/// accepted override runs its first round in seconds.
+const BASE: &str = r#"
+name = "overrides"
+task = "minihack/levitate-potion"
+seeds = [0]
+
+[agent]
+total_frames = 600
+frames_per_round = 300
+eval_episodes = 3
+
+[model]
+identity_dim = 16
+d_hidden = 16
+d_k = 16
+min_steps = 10
+max_steps = 40
+max_batch = 128
+
+[ppo]
+num_envs = 2
+identity_dim = 8
+
+[ppo.learner]
+n_steps = 16
+n_minibatches = 2
+n_epochs = 1
+
+[ppo.learner.network.set_attention]
+d_model = 8
+heads = 2
+layers = 1
+ff_dim = 8
+
+[behaviours]
+frames = 256
+num_envs = 2
+
+[behaviours.ppo]
+n_steps = 32
+n_minibatches = 2
+n_epochs = 1
+hidden_sizes = [8]
+"#;
+
+/// Every key of the config, as dotted paths, and a few it does not have.
+fn keys() -> Vec<String> {
+    fn walk(value: &Value, path: &str, out: &mut Vec<String>) {
+        match value {
+            Value::Table(t) => {
+                for (k, v) in t {
+                    let here = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    walk(v, &here, out);
+                }
+            }
+            _ => out.push(path.to_owned()),
+        }
+    }
+    let mut out = Vec::new();
+    walk(
+        &Value::try_from(ExperimentConfig::default()).unwrap(),
+        "",
+        &mut out,
+    );
+    out.extend(["mcts.sims", "agent.frames", "nmae", "ppo.learner.gama"].map(String::from));
+    out
+}
+
+/// Values of every type, in and out of every range (kept small enough to run in seconds).
+const VALUES: &[&str] = &[
+    "0",
+    "1",
+    "2",
+    "3",
+    "7",
+    "64",
+    "1000",
+    "-1",
+    "0.0",
+    "0.5",
+    "1.0",
+    "1.5",
+    "-0.5",
+    "1e-9",
+    "nan",
+    "inf",
+    "true",
+    "false",
+    "\"x\"",
+    "\"\"",
+    "mead",
+    "ppo",
+    "random_explore",
+    "count",
+    "attention",
+    "learned",
+    "scripted",
+    "trainable_random",
+    "relu",
+    "mlp",
+    "[0]",
+    "[8]",
+    "[]",
+    "crafting/2-steps",
+    "minihack/freeze-wand",
+    "crafting/custom",
+    "minihack-real/freeze-wand",
+];
+
+/// Whether `message` names a key in backquotes or in an override.
+fn names_a_key(message: &str, sets: &[String]) -> bool {
+    let quoted = message.split('`').skip(1).step_by(2).any(|k| !k.is_empty());
+    quoted
+        || sets.iter().any(|set| {
+            let key = set.split('=').next().unwrap_or_default();
+            key.split('.')
+                .next_back()
+                .is_some_and(|last| message.contains(last))
+        })
+}
+
+fn scratch(case: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mead-overrides-{}-{case}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn check(sets: Vec<String>, out: &Path) -> Result<(), TestCaseError> {
+    match ExperimentConfig::from_str_with(BASE, "base.toml", &sets) {
+        Err(e) => {
+            let message = e.to_string();
+            prop_assert!(names_a_key(&message, &sets), "{sets:?}: {message}");
+            prop_assert!(
+                !out.exists(),
+                "{sets:?}: a refused config left {}",
+                out.display()
+            );
+        }
+        Ok(config) => {
+            let opts = RunOptions {
+                existing: Existing::Refuse,
+                progress: false,
+                max_rounds: Some(1),
+                ..RunOptions::new(out)
+            };
+            let result = run_seed(&config, config.seeds[0], &opts);
+            prop_assert!(
+                result.is_ok(),
+                "{sets:?}: accepted, then {:?}",
+                result.err()
+            );
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 40, ..ProptestConfig::default() })]
+
+    #[test]
+    fn an_override_is_refused_naming_a_key_or_the_run_starts(
+        picks in prop::collection::vec((0..usize::MAX, 0..VALUES.len()), 1..3),
+    ) {
+        let keys = keys();
+        let sets: Vec<String> = picks
+            .iter()
+            .map(|&(k, v)| format!("{}={}", keys[k % keys.len()], VALUES[v]))
+            .collect();
+        let out = scratch(&format!("{:x}", mead_abstraction::rng::fnv1a64(sets.join(" ").as_bytes())));
+        let result = check(sets, &out);
+        let _ = std::fs::remove_dir_all(&out);
+        result?;
+    }
+}
+
+#[test]
+fn the_overrides_a_user_tried_are_refused_before_any_folder() {
+    for (set, key) in [
+        ("mcts.epsilon=5", "`mcts.epsilon`"),
+        ("agent.eval_episodes=0", "`agent.eval_episodes`"),
+        ("ppo.learner.network=\"mlp\"", "`ppo.learner.network`"),
+    ] {
+        let out = scratch("known");
+        let err = ExperimentConfig::from_str_with(BASE, "base.toml", &[set.to_owned()])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(key), "{set}: {err}");
+        assert!(!err.contains("0000000000"), "{set}: {err}");
+        assert!(!out.exists());
+    }
+}
