@@ -13,6 +13,9 @@
 //! protocol version is a typed [`BridgeError`] naming the cause, within the configured
 //! timeouts. A process that dies mid-episode makes `step` (or `reset`) return
 //! [`EnvError::Interrupted`]: the episode is lost, and the next `reset` starts a new process.
+//! An observation outside the protocol (an `end_status` none of NLE's codes) is a
+//! [`BridgeError::UnknownEndStatus`] naming the value, and `step` (or `reset`) returns it as
+//! [`EnvError::Backend`].
 
 mod process;
 
@@ -98,6 +101,15 @@ pub enum BridgeError {
         what: String,
         /// The Python traceback.
         traceback: String,
+    },
+    /// An observation whose `end_status` is none of NLE's codes (-1, 0, 1, 2): a protocol
+    /// fault, never read as "running".
+    #[error(
+        "protocol fault: the bridge sent end_status {code}, which is none of NLE's codes (-1 aborted, 0 running, 1 death, 2 task successful)"
+    )]
+    UnknownEndStatus {
+        /// The code that came back.
+        code: i8,
     },
     /// A reply that does not fit the protocol.
     #[error("unexpected reply to {what}: {detail}")]
@@ -261,7 +273,7 @@ impl NleEnv {
         let p = self.process.as_mut().expect("a running process");
         p.send(line)?;
         match p.recv(what, timeout)? {
-            Frame::Obs(body) => Ok(decode(&body, &mut self.obs)),
+            Frame::Obs(body) => decode(&body, &mut self.obs),
             other => Err(BridgeError::Unexpected {
                 what: what.to_owned(),
                 detail: format!("{other:?}"),
@@ -277,10 +289,13 @@ impl NleEnv {
     }
 }
 
-/// Decodes an OBS frame body into `obs`; returns (reward, terminated, truncated).
-fn decode(body: &[u8], obs: &mut NleObs) -> (f32, bool, bool) {
+/// Decodes an OBS frame body into `obs`; returns (reward, terminated, truncated), or
+/// [`BridgeError::UnknownEndStatus`] (leaving `obs` as it was) for an `end_status` that is
+/// none of NLE's codes.
+fn decode(body: &[u8], obs: &mut NleObs) -> Result<(f32, bool, bool), BridgeError> {
     let flags = body[0];
-    let end_status = body[1] as i8;
+    let code = body[1] as i8;
+    let end_status = EndStatus::from_code(code).ok_or(BridgeError::UnknownEndStatus { code })?;
     let n_msgs = u16::from_le_bytes([body[2], body[3]]) as usize;
     let reward = f32::from_le_bytes(body[4..8].try_into().expect("4 bytes"));
     let mut at = OBS_HEADER;
@@ -312,9 +327,24 @@ fn decode(body: &[u8], obs: &mut NleObs) -> (f32, bool, bool) {
         obs.messages.push(nul_str(&body[at..at + n]).to_owned());
         at += n;
     }
-    obs.end_status = EndStatus::from_code(end_status).unwrap_or(EndStatus::Running);
+    obs.end_status = end_status;
     obs.snapshot = flags & 4 != 0;
-    (reward, flags & 1 != 0, flags & 2 != 0)
+    Ok((reward, flags & 1 != 0, flags & 2 != 0))
+}
+
+/// The environment error for a failed reset or step (`doing` says which): a protocol fault
+/// is a [`EnvError::Backend`] error (the bridge and this crate disagree, and another episode
+/// would not help); anything else loses the episode ([`EnvError::Interrupted`]).
+fn env_error(doing: &str, e: BridgeError) -> EnvError {
+    match e {
+        BridgeError::UnknownEndStatus { .. } => EnvError::Backend {
+            context: doing.to_owned(),
+            source: Box::new(e),
+        },
+        e => EnvError::Interrupted {
+            reason: format!("{doing}: {e}"),
+        },
+    }
 }
 
 impl Env for NleEnv {
@@ -347,9 +377,7 @@ impl Env for NleEnv {
         if let Err(e) = result {
             // The process died or stalled mid-reset: like a lost step, the next reset restarts it.
             self.lose_process();
-            return Err(EnvError::Interrupted {
-                reason: format!("resetting the real game: {e}"),
-            });
+            return Err(env_error("resetting the real game", e));
         }
         self.running = true;
         self.reset_once = true;
@@ -394,14 +422,49 @@ impl Env for NleEnv {
             }
             Err(e) => {
                 self.lose_process();
-                Err(EnvError::Interrupted {
-                    reason: e.to_string(),
-                })
+                Err(env_error("stepping the real game", e))
             }
         }
     }
 
     fn observation(&self) -> &NleObs {
         &self.obs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An OBS frame body (after the 5-byte prefix) with `end_status` and no messages.
+    fn body(end_status: i8) -> Vec<u8> {
+        let mut body = vec![0; OBS_HEADER + OBS_ARRAYS];
+        body[1] = end_status as u8;
+        body
+    }
+
+    #[test]
+    fn an_unknown_end_status_is_a_protocol_fault_naming_it() {
+        let mut obs = NleObs::default();
+        let err = decode(&body(7), &mut obs).unwrap_err();
+        assert!(
+            matches!(err, BridgeError::UnknownEndStatus { code: 7 }),
+            "{err}"
+        );
+        assert!(err.to_string().contains("end_status 7"), "{err}");
+        // A step that gets it is a backend error naming the value, not a lost episode.
+        let err = env_error("stepping the real game", err);
+        assert!(matches!(err, EnvError::Backend { .. }), "{err}");
+        assert!(err.to_string().contains("end_status 7"), "{err}");
+        // NLE's own codes decode.
+        for (code, status) in [
+            (-1, EndStatus::Aborted),
+            (0, EndStatus::Running),
+            (1, EndStatus::Death),
+            (2, EndStatus::TaskSuccessful),
+        ] {
+            decode(&body(code), &mut obs).unwrap();
+            assert_eq!(obs.end_status, status, "{code}");
+        }
     }
 }
