@@ -19,7 +19,13 @@ use mead_envs::minihack::{LiteEnv, NleObs, Task, rollout};
 
 /// The real game of `task`, or `None` (with the reason printed) when it cannot run here.
 fn real(task: Task) -> Option<NleEnv> {
-    match NleEnv::new(task, NleConfig::default()) {
+    real_with(task, NleConfig::default())
+}
+
+/// [`real`] with `config`: with `MEAD_REQUIRE_REAL` set, a game that cannot start fails the
+/// test instead of skipping it.
+fn real_with(task: Task, config: NleConfig) -> Option<NleEnv> {
+    match NleEnv::new(task, config) {
         Ok(env) => Some(env),
         Err(e) if std::env::var_os("MEAD_REQUIRE_REAL").is_none() => {
             eprintln!("skipping: the real MiniHack is not available here ({e})");
@@ -180,8 +186,7 @@ fn a_hung_process_times_out_mid_episode() {
         step_timeout: Duration::from_secs(2),
         ..NleConfig::default()
     };
-    let Ok(mut env) = NleEnv::new(Task::LevitatePotion, config) else {
-        let _ = real(Task::LevitatePotion);
+    let Some(mut env) = real_with(Task::LevitatePotion, config) else {
         return;
     };
     env.reset(5).unwrap();
