@@ -7,7 +7,7 @@ use burn::optim::GradientsParams;
 use burn::tensor::activation::log_sigmoid;
 use burn::tensor::{Device, Tensor, TensorData};
 use mead_abstraction::embedding::attribute_one_hot;
-use mead_abstraction::rng::component_rng;
+use mead_abstraction::rng::{ComponentRng, component_rng};
 use mead_abstraction::{Identity, TransitionStats};
 use rand_chacha::rand_core::Rng;
 
@@ -16,7 +16,7 @@ use crate::dataset::{BatchSampler, TrainingSet};
 use crate::init::{init_seeds, random_identity_vector};
 use crate::net::{PairBatch, VocabInputs};
 use crate::progress::RunningAccuracy;
-use crate::{FitReport, IdentityEmbeddingKind, WorldModelError};
+use crate::{AttentionConfig, FitReport, IdentityEmbeddingKind, WorldModelError};
 
 /// One fit's training data as tensors, plus the batch sampler.
 struct Session {
@@ -36,7 +36,12 @@ impl AttentionModel {
     /// up to `max_batch` unique (X, b) pairs drawn uniformly (all pairs when there are fewer).
     /// Training runs for at least `min_steps` and until the running accuracy reaches
     /// `target_accuracy`; at a local minimum (see [`AttentionConfig`](crate::AttentionConfig)) the weights are reset
-    /// again; after `max_steps` it stops regardless. Every random choice derives from `seed`.
+    /// again; after `max_steps` it stops regardless. The running accuracy describes the
+    /// current weights only: after a reset it starts from no evidence (a bias-corrected
+    /// average), and the stop test waits until it has seen ⌈1/(1 − s)⌉ of their batches
+    /// (s = [`accuracy_smoothing`](crate::AttentionConfig::accuracy_smoothing)), so a lucky
+    /// first batch of fresh weights does not end the fit. Every random choice derives from
+    /// `seed`.
     pub fn fit(
         &mut self,
         stats: &TransitionStats,
@@ -50,35 +55,26 @@ impl AttentionModel {
         let data = self.prepare(stats, describe)?;
         let mut init_seeds = init_seeds(seed);
         self.reset(init_seeds.next_u64());
-        let mut session = self.session(data, seed);
-        let mut running = RunningAccuracy::new(&self.config);
-        let target = self.config.target_accuracy;
-        let (mut steps, mut resets, mut loss) = (0, 0, f64::NAN);
-        while steps < self.config.max_steps {
-            let (batch_loss, batch_accuracy) = self.step(&mut session);
-            steps += 1;
-            loss = batch_loss;
-            running.observe(batch_accuracy);
-            if steps >= self.config.min_steps && running.value() >= target {
-                break;
-            }
-            if steps < self.config.max_steps && running.at_local_minimum(target) {
-                tracing::debug!(
-                    steps,
-                    accuracy = running.value(),
-                    "world model at a local minimum: resetting the weights"
-                );
-                self.reset(init_seeds.next_u64());
-                running.restart();
-                resets += 1;
-            }
-        }
+        let session = self.session(data, seed);
+        let config = self.config.clone();
+        let mut trainer = ModelTrainer {
+            model: self,
+            session,
+            init_seeds,
+        };
+        let FitLoop {
+            steps,
+            resets,
+            loss,
+            accuracy,
+            converged,
+        } = fit_loop(&config, &mut trainer);
         let report = FitReport {
             steps,
             resets,
-            accuracy: running.value(),
+            accuracy,
             loss,
-            converged: steps >= self.config.min_steps && running.value() >= target,
+            converged,
             pairs: stats.len(),
             vocabulary: self.vocabulary.len(),
             seconds: start.elapsed().as_secs_f64(),
@@ -234,6 +230,75 @@ impl AttentionModel {
                 }
             }
         }
+    }
+}
+
+/// The two moves of the fit loop on a model, apart from the loop itself, so that the loop's
+/// stopping and reset rules can be tested on scripted batch accuracies.
+trait Trainer {
+    /// One optimizer step; the batch's (loss, accuracy).
+    fn step(&mut self) -> (f64, f64);
+    /// Fresh random weights and a fresh optimizer.
+    fn reset(&mut self);
+}
+
+/// The attention model as the fit loop trains it.
+struct ModelTrainer<'a> {
+    model: &'a mut AttentionModel,
+    session: Session,
+    init_seeds: ComponentRng,
+}
+
+impl Trainer for ModelTrainer<'_> {
+    fn step(&mut self) -> (f64, f64) {
+        self.model.step(&mut self.session)
+    }
+
+    fn reset(&mut self) {
+        self.model.reset(self.init_seeds.next_u64());
+    }
+}
+
+/// What the fit loop ends with.
+#[derive(Debug)]
+struct FitLoop {
+    steps: usize,
+    resets: usize,
+    loss: f64,
+    accuracy: f64,
+    converged: bool,
+}
+
+/// Algorithm 1's inner loop from freshly reset weights (see [`AttentionModel::fit`]).
+fn fit_loop(config: &AttentionConfig, trainer: &mut impl Trainer) -> FitLoop {
+    let mut running = RunningAccuracy::new(config);
+    let target = config.target_accuracy;
+    let (mut steps, mut resets, mut loss) = (0, 0, f64::NAN);
+    while steps < config.max_steps {
+        let (batch_loss, batch_accuracy) = trainer.step();
+        steps += 1;
+        loss = batch_loss;
+        running.observe(batch_accuracy);
+        if steps >= config.min_steps && running.reached(target) {
+            break;
+        }
+        if steps < config.max_steps && running.at_local_minimum(target) {
+            tracing::debug!(
+                steps,
+                accuracy = running.value(),
+                "world model at a local minimum: resetting the weights"
+            );
+            trainer.reset();
+            running.restart();
+            resets += 1;
+        }
+    }
+    FitLoop {
+        steps,
+        resets,
+        loss,
+        accuracy: running.value(),
+        converged: steps >= config.min_steps && running.reached(target),
     }
 }
 
@@ -438,6 +503,79 @@ mod tests {
         assert_eq!((report.steps, report.resets), (25, 0));
         assert!(report.loss.is_finite());
         assert_ne!(before, m.logits(&pairs, &describe));
+    }
+
+    /// Scripted batch accuracies: `before` until the first reset, then `after` (its last
+    /// value repeated); counts the resets.
+    struct Scripted {
+        before: f64,
+        after: Vec<f64>,
+        resets: usize,
+        since_reset: usize,
+    }
+
+    impl Trainer for Scripted {
+        fn step(&mut self) -> (f64, f64) {
+            let accuracy = if self.resets == 0 {
+                self.before
+            } else {
+                self.since_reset += 1;
+                let i = (self.since_reset - 1).min(self.after.len() - 1);
+                self.after[i]
+            };
+            (0.0, accuracy)
+        }
+
+        fn reset(&mut self) {
+            self.resets += 1;
+            self.since_reset = 0;
+        }
+    }
+
+    #[test]
+    fn a_lucky_first_batch_after_a_reset_does_not_end_the_fit() {
+        // Stuck at 0.5 until a reset at step 50, past min_steps; the fresh weights' first batch
+        // is all right by luck, then they get 0.6.
+        let config = AttentionConfig {
+            min_steps: 10,
+            max_steps: 300,
+            plateau_patience: 50,
+            ..AttentionConfig::default()
+        };
+        let mut trainer = Scripted {
+            before: 0.5,
+            after: vec![1.0, 0.6],
+            resets: 0,
+            since_reset: 0,
+        };
+        let end = fit_loop(&config, &mut trainer);
+        assert!(
+            !end.converged && end.steps == 300 && end.accuracy < 0.7,
+            "{end:?}"
+        );
+        assert!(end.resets >= 1, "{end:?}");
+    }
+
+    #[test]
+    fn fresh_weights_that_are_good_end_the_fit_after_a_horizon_of_batches() {
+        // The same reset at step 50; the fresh weights get 0.97 on every batch: the fit ends
+        // once the running accuracy has seen ⌈1/(1 − 0.99)⌉ = 100 of their batches.
+        let config = AttentionConfig {
+            min_steps: 10,
+            max_steps: 1000,
+            plateau_patience: 50,
+            ..AttentionConfig::default()
+        };
+        let mut trainer = Scripted {
+            before: 0.5,
+            after: vec![0.97],
+            resets: 0,
+            since_reset: 0,
+        };
+        let end = fit_loop(&config, &mut trainer);
+        assert!(end.converged && end.resets == 1, "{end:?}");
+        assert_eq!(end.steps, 50 + 100, "{end:?}");
+        assert!((end.accuracy - 0.97).abs() < 1e-9, "{end:?}");
     }
 
     #[test]
