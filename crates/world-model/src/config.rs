@@ -63,9 +63,9 @@ pub struct AttentionConfig {
     /// horizon of ⌈1/(1 − s)⌉ = 100 steps). The first weights' a starts at their first
     /// batch's accuracy. After a reset a starts from no evidence: it is the bias-corrected
     /// m / (1 − sⁿ), m ← s·m + (1 − s)·(batch accuracy) from m = 0 over the n steps since the
-    /// reset. The fit may stop only once a has seen a horizon of steps of the current weights,
-    /// so one lucky batch of fresh weights cannot end it; with `min_steps` at least the horizon
-    /// (as by default) this changes nothing before the first reset.
+    /// reset, and the fit may stop only once a has seen a horizon of steps of the new weights,
+    /// so one lucky batch of fresh weights cannot end it. Before the first reset `min_steps`
+    /// alone holds the fit back, as in the paper's Algorithm 1.
     pub accuracy_smoothing: f64,
     /// The local-minimum test smooths the per-step change of the running accuracy,
     /// d ← s·d + (1 − s)·Δa (bias-corrected); this field is s (ours: 0.999, about 1000 steps).

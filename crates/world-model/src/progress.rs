@@ -9,9 +9,10 @@ use crate::AttentionConfig;
 /// The first weights' running accuracy starts at their first batch's accuracy; after a
 /// [`restart`](Self::restart) it starts from no evidence, as the bias-corrected average
 /// m / (1 − sⁿ) of m ← s·m + (1 − s)·(batch accuracy) from m = 0 over the n batches since,
-/// so that no batch of the new weights weighs more than the steady state gives it. Either way
-/// the stop test [`reached`](Self::reached) waits for a horizon of ⌈1/(1 − s)⌉ batches of the
-/// current weights (see [`AttentionConfig::accuracy_smoothing`]).
+/// so that no batch of the new weights weighs more than the steady state gives it, and the
+/// stop test [`reached`](Self::reached) waits for a horizon of ⌈1/(1 − s)⌉ batches of them
+/// (see [`AttentionConfig::accuracy_smoothing`]). The first weights' fit is held back by
+/// `min_steps` alone, as in the paper's Algorithm 1.
 #[derive(Clone, Debug)]
 pub(crate) struct RunningAccuracy {
     smoothing: f64,
@@ -95,10 +96,11 @@ impl RunningAccuracy {
         }
     }
 
-    /// The fit's stop test on the running accuracy: it has seen at least a horizon of
-    /// ⌈1/(1 − s)⌉ batches of the current weights and has reached `target`.
+    /// The fit's stop test on the running accuracy: it has reached `target` and, after a
+    /// restart, has seen at least a horizon of ⌈1/(1 − s)⌉ batches of the new weights.
     pub fn reached(&self, target: f64) -> bool {
-        self.steps >= self.horizon && self.value() >= target
+        let settled = self.from_no_evidence.is_none() || self.steps >= self.horizon;
+        settled && self.value() >= target
     }
 
     /// A local minimum: past the patience, below `target`, and the accuracy has stopped moving.
@@ -177,11 +179,14 @@ mod tests {
     }
 
     #[test]
-    fn the_stop_test_waits_for_a_horizon_of_batches_of_the_current_weights() {
+    fn the_stop_test_waits_for_a_horizon_of_batches_of_weights_after_a_reset() {
         let mut a = tracker();
         for step in 1..=150 {
             a.observe(1.0);
-            assert_eq!(a.reached(0.95), step >= 100, "first weights, step {step}");
+            assert!(
+                a.reached(0.95),
+                "first weights, step {step}: min_steps alone holds them"
+            );
         }
         a.restart();
         for step in 1..=150 {
