@@ -25,10 +25,9 @@ fn out_dir(name: &str) -> PathBuf {
 
 fn options(out: &Path, existing: Existing) -> RunOptions {
     RunOptions {
-        out: out.to_path_buf(),
         existing,
         progress: false,
-        max_rounds: None,
+        ..RunOptions::new(out)
     }
 }
 

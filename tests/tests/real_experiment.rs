@@ -98,10 +98,9 @@ fn an_experiment_on_the_real_game_survives_killed_bridges() {
         &config,
         0,
         &RunOptions {
-            out: out.clone(),
             existing: Existing::Refuse,
             progress: false,
-            max_rounds: None,
+            ..RunOptions::new(&out)
         },
     );
     running.store(false, Ordering::Relaxed);

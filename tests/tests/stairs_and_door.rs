@@ -44,10 +44,9 @@ fn second_half_success(config: &str, seed: u64) -> f64 {
     ));
     let _ = std::fs::remove_dir_all(&out);
     let options = RunOptions {
-        out: out.clone(),
         existing: Existing::Refuse,
         progress: false,
-        max_rounds: None,
+        ..RunOptions::new(&out)
     };
     run_seed(&config, seed, &options).expect("the run finishes");
     let curve = read_curve(&out.join(&config.name).join(seed.to_string())).expect("metrics");

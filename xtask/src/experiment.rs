@@ -7,8 +7,8 @@ use std::process::{Child, Command};
 
 use anyhow::{Context, Result, bail};
 use mead_experiments::{
-    Existing, ExperimentConfig, Found, METRICS_FILE, RunFolder, RunOptions, read_curve, run_seed,
-    write_learning_curve,
+    Existing, ExperimentConfig, Found, METRICS_FILE, Provenance, RunFolder, RunOptions, read_curve,
+    run_seed, write_learning_curve,
 };
 
 /// Parsed options of `experiment` (and of the per-seed child process).
@@ -144,6 +144,7 @@ pub fn run_one(args: &[String]) -> Result<()> {
     }
     let opts = RunOptions {
         existing: o.existing,
+        provenance: Some(Provenance::of_git(&crate::root())),
         ..RunOptions::new(&o.out)
     };
     run_seed(&config, seed, &opts)?;

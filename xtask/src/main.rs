@@ -5,7 +5,8 @@
 //!   [--out runs] [--jobs N]`: MEAD on a task, one process per seed, into
 //!   `runs/<name>/<seed>/`, then the learning curve across seeds.
 //! - `setup-minihack [--python P]`: the project's Python environment for the real MiniHack.
-//! - `report <runs/name> ...`: final success (mean ± 95% CI), frames to 0.8 and 0.9.
+//! - `report <runs/name> ... [--cut] [--markdown]`: final success (mean ± 95% CI), frames to
+//!   0.8 and 0.9, and the commit each experiment ran.
 //! - `bench mead [--run-frames N] [--data-frames N] [--steps N]`: MEAD's costs with the
 //!   paper's settings (optimizer steps/s, planner decisions/s, compiled vs burn inference,
 //!   one 50k-frame run).
@@ -41,11 +42,14 @@ commands:
   setup-minihack [--python <python3>]
       creates .venv-minihack in the project with the pinned nle, minihack and gymnasium,
       and checks that every real task starts (the bridge then finds it by itself)
-  report <runs/name> [<runs/name> ...]
+  report <runs/name> [<runs/name> ...] [--cut] [--markdown]
       the final success of each experiment across its seeds (mean ± 95% CI), the frames at
-      which the mean curve first reaches 0.8 and 0.9, and the valid transitions discovered
+      which the mean curve first reaches 0.8 and 0.9, the valid transitions discovered and
+      the commit the seeds ran; an experiment whose seeds did not all finish with the same
+      rounds is refused unless --cut (every curve cut to the shortest seed, marked cut);
+      --markdown prints docs-ready rows
   bench mead [--run-frames N] [--data-frames N] [--steps N]
-      MEAD's costs on Freeze-Wand with the paper's settings: optimizer steps/s, planner
+      MEAD's costs on Freeze-Wand with the settings of configs/defaults.toml: optimizer steps/s, planner
       decisions/s, compiled model against burn inference, and the wall-clock of one
       50k-frame run (--run-frames 0 skips it)
   bench envs [--steps N] [--resets N] [--real-steps N] [--real-resets N] [--no-real]
@@ -62,6 +66,32 @@ fn root() -> PathBuf {
         .parent()
         .expect("xtask is inside the workspace")
         .to_path_buf()
+}
+
+/// `report <runs/name> ... [--cut] [--markdown]`.
+fn report(args: &[&str]) -> Result<()> {
+    let cut = args.contains(&"--cut");
+    let markdown = args.contains(&"--markdown");
+    if let Some(flag) = args
+        .iter()
+        .find(|a| a.starts_with("--") && !matches!(**a, "--cut" | "--markdown"))
+    {
+        bail!("unknown option {flag:?} for `report` (known: --cut, --markdown)");
+    }
+    let dirs: Vec<&&str> = args.iter().filter(|a| !a.starts_with("--")).collect();
+    if dirs.is_empty() {
+        bail!("usage: cargo xtask report <runs/name> [<runs/name> ...] [--cut] [--markdown]");
+    }
+    let summaries = dirs
+        .iter()
+        .map(|d| mead_experiments::summarize(d.as_ref(), cut))
+        .collect::<Result<Vec<_>, _>>()?;
+    if markdown {
+        print!("{}", mead_experiments::report_markdown(&summaries));
+    } else {
+        print!("{}", mead_experiments::report_table(&summaries));
+    }
+    Ok(())
 }
 
 fn main() -> Result<()> {
@@ -89,14 +119,7 @@ fn main() -> Result<()> {
             };
             setup_minihack::setup(&root(), python)
         }
-        ["report", dirs @ ..] if !dirs.is_empty() => {
-            let summaries = dirs
-                .iter()
-                .map(|d| mead_experiments::summarize(d.as_ref()))
-                .collect::<Result<Vec<_>, _>>()?;
-            print!("{}", mead_experiments::report_table(&summaries));
-            Ok(())
-        }
+        ["report", rest @ ..] => report(rest),
         ["bench", "envs", ..] => {
             let options = bench_envs::Options::parse(&args[2..])?;
             bench_envs::run(&root(), &options)

@@ -6,6 +6,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::ExperimentError;
+use crate::provenance::{PROVENANCE_FILE, Provenance};
 
 /// The resolved config of the run.
 pub const CONFIG_FILE: &str = "config.toml";
@@ -228,6 +229,23 @@ impl RunFolder {
     pub fn write(&self, name: &str, text: &str) -> Result<(), ExperimentError> {
         let path = self.dir.join(name);
         fs::write(&path, text).map_err(|e| io(&path, e))
+    }
+
+    /// Appends the code this process runs to the folder's provenance lines, with the rounds
+    /// already written before it started.
+    pub fn record_provenance(&self, provenance: &Provenance) -> Result<(), ExperimentError> {
+        let path = self.dir.join(PROVENANCE_FILE);
+        let line = serde_json::json!({
+            "commit": provenance.commit,
+            "dirty": provenance.dirty,
+            "rounds_before": self.written.len(),
+        });
+        OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .and_then(|mut f| writeln!(f, "{line}"))
+            .map_err(|e| io(&path, e))
     }
 
     /// Marks the run finished.

@@ -30,6 +30,7 @@ mod error;
 mod folder;
 mod graph;
 mod plot;
+mod provenance;
 mod report;
 mod run;
 
@@ -45,7 +46,8 @@ pub use folder::{
 };
 pub use mead_agents::{MODEL_DIR, PPO_DIR};
 pub use plot::{Curve, learning_curve_svg, mean_and_ci};
-pub use report::{Summary, report_table, summarize};
+pub use provenance::{PROVENANCE_FILE, Provenance, read_provenance};
+pub use report::{Summary, report_markdown, report_table, summarize};
 pub use run::{
     CURVE_FILE, MetricsLine, RunOptions, read_curve, run_experiment, run_seed, write_learning_curve,
 };

@@ -5,8 +5,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::ExperimentError;
-use crate::folder::METRICS_FILE;
+use crate::folder::{DONE_FILE, METRICS_FILE};
 use crate::plot::mean_and_ci;
+use crate::provenance::{Provenance, read_provenance};
 use crate::run::MetricsLine;
 
 /// One experiment's summary.
@@ -16,8 +17,14 @@ pub struct Summary {
     pub name: String,
     /// Seeds with metrics.
     pub seeds: Vec<String>,
-    /// Rounds of the shortest seed.
+    /// Per seed: whether its run finished (`done`).
+    pub done: Vec<bool>,
+    /// Per seed: its rounds.
+    pub seed_rounds: Vec<usize>,
+    /// Rounds summarised: every seed's, or the shortest seed's when the curves were cut.
     pub rounds: usize,
+    /// Whether the curves were cut to the shortest seed (some seed unfinished, or shorter).
+    pub cut: bool,
     /// Exploration frames of the last common round (mean over seeds).
     pub frames: f64,
     /// Mean final evaluation success and its 95% half-width.
@@ -26,6 +33,9 @@ pub struct Summary {
     pub frames_to: [Option<f64>; 2],
     /// Mean distinct valid transitions discovered by the last common round.
     pub unique_transitions: f64,
+    /// The code the seeds ran (short commits, "+dirty" for uncommitted changes), distinct,
+    /// in the seeds' order.
+    pub commits: Vec<String>,
 }
 
 /// Every line of a seed's `metrics.jsonl`.
@@ -44,9 +54,15 @@ pub(crate) fn read_metrics(dir: &Path) -> Result<Vec<MetricsLine>, ExperimentErr
 }
 
 /// The summary of `runs/<name>` (every sub-folder with metrics is a seed).
-pub fn summarize(experiment: &Path) -> Result<Summary, ExperimentError> {
+///
+/// A final success is only final when every seed finished with the same rounds: otherwise
+/// this refuses, naming the seeds, unless `cut` asks for every curve cut to the shortest
+/// seed (the summary then says [`cut`](Summary::cut)).
+pub fn summarize(experiment: &Path, cut: bool) -> Result<Summary, ExperimentError> {
     let mut seeds = Vec::new();
     let mut runs = Vec::new();
+    let mut done = Vec::new();
+    let mut commits: Vec<String> = Vec::new();
     let entries = std::fs::read_dir(experiment).map_err(|e| ExperimentError::io(experiment, e))?;
     let mut dirs: Vec<_> = entries.filter_map(Result::ok).map(|e| e.path()).collect();
     dirs.sort();
@@ -59,6 +75,18 @@ pub fn summarize(experiment: &Path) -> Result<Summary, ExperimentError> {
                     .into_owned(),
             );
             runs.push(read_metrics(&dir)?);
+            done.push(dir.join(DONE_FILE).exists());
+            let ran = read_provenance(&dir);
+            let here = if ran.is_empty() {
+                vec!["unrecorded".to_owned()]
+            } else {
+                ran.iter().map(Provenance::short).collect()
+            };
+            for c in here {
+                if !commits.contains(&c) {
+                    commits.push(c);
+                }
+            }
         }
     }
     if runs.is_empty() {
@@ -67,7 +95,26 @@ pub fn summarize(experiment: &Path) -> Result<Summary, ExperimentError> {
             message: format!("no seed folder with {METRICS_FILE}"),
         });
     }
-    let rounds = runs.iter().map(Vec::len).min().unwrap_or(0);
+    let seed_rounds: Vec<usize> = runs.iter().map(Vec::len).collect();
+    let rounds = seed_rounds.iter().copied().min().unwrap_or(0);
+    let whole = done.iter().all(|&d| d) && seed_rounds.iter().all(|&r| r == rounds);
+    if !whole && !cut {
+        let seeds_said: Vec<String> = seeds
+            .iter()
+            .zip(&seed_rounds)
+            .zip(&done)
+            .map(|((s, r), d)| {
+                format!("seed {s}: {r} rounds{}", if *d { "" } else { ", not done" })
+            })
+            .collect();
+        return Err(ExperimentError::Results {
+            path: experiment.to_owned(),
+            message: format!(
+                "the seeds did not all finish with the same rounds ({}), so there is no final success; pass --cut to summarise every seed's first {rounds} rounds",
+                seeds_said.join("; ")
+            ),
+        });
+    }
     let curves: Vec<Vec<(f64, f64)>> = runs
         .iter()
         .map(|r| {
@@ -93,37 +140,77 @@ pub fn summarize(experiment: &Path) -> Result<Summary, ExperimentError> {
             .to_string_lossy()
             .into_owned(),
         seeds,
+        done,
+        seed_rounds,
         rounds,
+        cut: !whole,
         frames: last.0,
         final_success: (last.1, last.2),
         frames_to,
         unique_transitions: unique,
+        commits,
     })
 }
 
-/// The summaries as a table.
+/// The summaries as a table; a curve cut to its shortest seed is marked "cut" and its
+/// unfinished seeds counted.
 pub fn report_table(summaries: &[Summary]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:28} {:>5} {:>7} {:>9} {:>16} {:>10} {:>10} {:>8}",
-        "experiment", "seeds", "rounds", "frames", "final success", "to 0.8", "to 0.9", "valid tr."
+        "{:28} {:>5} {:>7} {:>9} {:>16} {:>10} {:>10} {:>8}  commit",
+        "experiment", "seeds", "rounds", "frames", "final success", "to 0.8", "to 0.9", "valid tr.",
     );
-    let fmt = |x: Option<f64>| x.map_or("-".to_owned(), |f| format!("{f:.0}"));
     for s in summaries {
         let _ = writeln!(
             out,
-            "{:28} {:>5} {:>7} {:>9.0} {:>9.3} ± {:.3} {:>10} {:>10} {:>8.1}",
+            "{:28} {:>5} {:>7} {:>9.0} {:>16} {:>10} {:>10} {:>8.1}  {}",
             s.name,
             s.seeds.len(),
-            s.rounds,
+            rounds_cell(s),
             s.frames,
-            s.final_success.0,
-            s.final_success.1,
-            fmt(s.frames_to[0]),
-            fmt(s.frames_to[1]),
-            s.unique_transitions
+            format!("{:.3} ± {:.3}", s.final_success.0, s.final_success.1),
+            frames_cell(s.frames_to[0]),
+            frames_cell(s.frames_to[1]),
+            s.unique_transitions,
+            s.commits.join(", ")
         );
     }
     out
+}
+
+/// The summaries as Markdown rows for `docs/` (with the commit every seed ran).
+pub fn report_markdown(summaries: &[Summary]) -> String {
+    let mut out = String::from(
+        "| experiment | seeds | rounds | final success (mean ± 95% CI) | frames to 0.8 | to 0.9 | valid transitions | commit |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for s in summaries {
+        let _ = writeln!(
+            out,
+            "| `{}` | {} | {} | {:.3} ± {:.3} | {} | {} | {:.1} | {} |",
+            s.name,
+            s.seeds.len(),
+            rounds_cell(s),
+            s.final_success.0,
+            s.final_success.1,
+            frames_cell(s.frames_to[0]),
+            frames_cell(s.frames_to[1]),
+            s.unique_transitions,
+            s.commits.join(", ")
+        );
+    }
+    out
+}
+
+/// The rounds, or "N cut" with the unfinished seeds counted.
+fn rounds_cell(s: &Summary) -> String {
+    if !s.cut {
+        return s.rounds.to_string();
+    }
+    let unfinished = s.done.iter().filter(|d| !**d).count();
+    format!("{} cut ({unfinished} unfinished)", s.rounds)
+}
+
+fn frames_cell(x: Option<f64>) -> String {
+    x.map_or("-".to_owned(), |f| format!("{f:.0}"))
 }

@@ -14,6 +14,7 @@ use crate::config::ExperimentConfig;
 use crate::folder::{Existing, METRICS_FILE, RunFolder};
 use crate::graph::write_world_graph;
 use crate::plot::{Curve, learning_curve_svg};
+use crate::provenance::Provenance;
 
 /// The learning-curve file of an experiment, across its seeds.
 pub const CURVE_FILE: &str = "learning_curve.svg";
@@ -30,6 +31,9 @@ pub struct RunOptions {
     /// Stop after this many rounds in all (the folder stays resumable); `None` runs the
     /// whole budget.
     pub max_rounds: Option<u32>,
+    /// The code this runs, recorded in the run folder (`provenance.jsonl`); `None` records
+    /// nothing.
+    pub provenance: Option<Provenance>,
 }
 
 impl RunOptions {
@@ -40,6 +44,7 @@ impl RunOptions {
             existing: Existing::Refuse,
             progress: true,
             max_rounds: None,
+            provenance: None,
         }
     }
 }
@@ -88,6 +93,9 @@ pub fn run_seed(
         Some(folder) => folder,
         None => open()?,
     };
+    if let Some(provenance) = &opts.provenance {
+        folder.record_provenance(provenance)?;
+    }
     if !drive(config, seed, opts, &mut folder, agent.as_mut())? {
         return Ok(());
     }
