@@ -214,3 +214,50 @@ fn rounds_cell(s: &Summary) -> String {
 fn frames_cell(x: Option<f64>) -> String {
     x.map_or("-".to_owned(), |f| format!("{f:.0}"))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(round: u32, success: f64) -> String {
+        format!(
+            "{{\"round\":{round},\"frames\":{},\"eval_frames\":0,\"eval_success\":{success},\"eval_return\":0.0,\"model_accuracy\":1.0,\"fit_steps\":0,\"fit_resets\":0,\"unique_transitions\":3,\"pairs\":1,\"transitions\":1,\"explore_episodes\":1}}\n",
+            u64::from(round) * 100
+        )
+    }
+
+    #[test]
+    fn a_seed_that_did_not_finish_makes_no_final_success_unless_cut() {
+        let root = std::env::temp_dir().join(format!("mead-report-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        for (seed, rounds, done) in [("0", 2, true), ("1", 1, false)] {
+            let dir = root.join(seed);
+            std::fs::create_dir_all(&dir).unwrap();
+            let text: String = (1..=rounds).map(|r| line(r, 0.5 * f64::from(r))).collect();
+            std::fs::write(dir.join(METRICS_FILE), text).unwrap();
+            if done {
+                std::fs::write(dir.join(DONE_FILE), "").unwrap();
+            }
+        }
+        let err = summarize(&root, false).unwrap_err().to_string();
+        assert!(
+            err.contains("--cut") && err.contains("seed 1: 1 rounds, not done"),
+            "{err}"
+        );
+        let s = summarize(&root, true).unwrap();
+        assert!(s.cut && s.rounds == 1 && s.done == [true, false], "{s:?}");
+        assert_eq!(s.final_success.0, 0.5);
+        assert_eq!(s.commits, ["unrecorded"]);
+        assert!(report_table(&[s.clone()]).contains("1 cut (1 unfinished)"));
+        assert!(report_markdown(&[s]).contains("| `mead-report-"));
+        std::fs::write(
+            root.join("1").join(METRICS_FILE),
+            line(1, 1.0) + &line(2, 1.0),
+        )
+        .unwrap();
+        std::fs::write(root.join("1").join(DONE_FILE), "").unwrap();
+        let s = summarize(&root, false).unwrap();
+        assert!(!s.cut && s.rounds == 2 && s.final_success.0 == 1.0, "{s:?}");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+}
