@@ -36,7 +36,7 @@ fn second_half_success(config: &str, seed: u64) -> f64 {
         format!("agent.total_frames={FRAMES}"),
     ];
     let config = ExperimentConfig::load(&path, &sets).expect("the config loads");
-    assert_eq!(config.agent.eval_episodes, 100);
+    assert_eq!(config.agents.agent.eval_episodes, 100);
     let out = std::env::temp_dir().join(format!(
         "mead-stairs-{}-{}-{seed}",
         std::process::id(),

@@ -63,7 +63,11 @@ pub fn run(o: &Options) -> Result<()> {
         seeds: vec![0],
         ..ExperimentConfig::default()
     };
-    let (mcts, dijkstra, model_config) = (&defaults.mcts, &defaults.dijkstra, &defaults.model);
+    let (mcts, dijkstra, model_config) = (
+        &defaults.agents.mcts,
+        &defaults.agents.dijkstra,
+        &defaults.agents.model,
+    );
     println!(
         "bench mead: {TASK}, exactly the settings of configs/defaults.toml (MCTS {} simulations, depth {}, UCT c = {}; Dijkstra cut-off {}, {} expansions; attention model d_hidden {}, d_k {}, batch {}, identity head weight {})",
         mcts.simulations,
@@ -81,7 +85,7 @@ pub fn run(o: &Options) -> Result<()> {
     // Data: MEAD's exploration over the count model of the defaults (no burn involved; before
     // its first fit no pair has been seen, so MCTS has no valid edge and picks random
     // candidates), one round, no evaluation.
-    let mut data = defaults.agents();
+    let mut data = defaults.agents.clone();
     data.agent.model = "count".into();
     data.agent.total_frames = o.data_frames;
     data.agent.frames_per_round = o.data_frames;
@@ -216,7 +220,7 @@ pub fn run(o: &Options) -> Result<()> {
     if o.run_frames > 0 {
         let out = std::env::temp_dir().join(format!("mead-bench-{}", std::process::id()));
         let mut config = defaults.clone();
-        config.agent.total_frames = o.run_frames;
+        config.agents.agent.total_frames = o.run_frames;
         let opts = RunOptions {
             existing: Existing::Restart,
             ..RunOptions::new(&out)
@@ -229,8 +233,8 @@ pub fn run(o: &Options) -> Result<()> {
         println!(
             "full run: {} exploration frames + {} evaluation episodes per {} frames, the defaults: {wall:.0}s wall-clock ({:.1} min)\n  last round: {last}",
             o.run_frames,
-            config.agent.eval_episodes,
-            config.agent.frames_per_round,
+            config.agents.agent.eval_episodes,
+            config.agents.agent.frames_per_round,
             wall / 60.0
         );
         let _ = std::fs::remove_dir_all(&out);

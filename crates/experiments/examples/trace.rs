@@ -43,10 +43,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     };
-    let options = TaskOptions::new(0, config.agent.k)
+    let options = TaskOptions::new(0, config.agents.agent.k)
         .with_env(&config.env)
         .with_behaviours(behaviours);
-    let mut agent = mead_agents::build_agent(&config.agents(), &spec.goal, seed, &mut |s| {
+    let mut agent = mead_agents::build_agent(&config.agents, &spec.goal, seed, &mut |s| {
         let options = TaskOptions {
             behaviour_seed: s,
             ..options.clone()

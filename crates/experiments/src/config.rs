@@ -7,11 +7,9 @@ use std::path::{Path, PathBuf};
 
 use mead_abstraction::ConfigError;
 use mead_abstraction::config::{check_count, check_probability};
-use mead_agents::{AgentSection, AgentsConfig, CountConfig, PpoBaselineConfig};
+use mead_agents::AgentsConfig;
 use mead_envs::{EnvConfig, RegistryError};
 use mead_low_level::{BehaviourKind, BehavioursConfig};
-use mead_planners::{DijkstraConfig, MctsConfig};
-use mead_world_model::AttentionConfig;
 use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
@@ -23,6 +21,12 @@ pub const DEFAULTS: &str = include_str!("../../../configs/defaults.toml");
 
 /// A resolved experiment config: each section is the config type of the crate that owns
 /// it.
+///
+/// The agent's sections (`[agent]`, `[mcts]`, `[dijkstra]`, `[model]`, `[count]`, `[ppo]`)
+/// are [`AgentsConfig`]'s, written at the top level of the file beside this type's own keys:
+/// read a config with [`load`](Self::load) or [`from_str_with`](Self::from_str_with) and
+/// write it with [`to_toml`](Self::to_toml), which place them. (serde alone sees this type's
+/// own keys only: `agents` is skipped.)
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ExperimentConfig {
@@ -38,18 +42,9 @@ pub struct ExperimentConfig {
     pub env: EnvConfig,
     /// The behaviours' low-level policies: scripted, or learned first.
     pub behaviours: BehavioursConfig,
-    /// Which agent, its schedule ([`AgentsConfig::agent`]).
-    pub agent: AgentSection,
-    /// MCTS exploration.
-    pub mcts: MctsConfig,
-    /// Dijkstra evaluation.
-    pub dijkstra: DijkstraConfig,
-    /// The attention model.
-    pub model: AttentionConfig,
-    /// The count model.
-    pub count: CountConfig,
-    /// The PPO baseline.
-    pub ppo: PpoBaselineConfig,
+    /// The agent: which one, its schedule and its components.
+    #[serde(skip)]
+    pub agents: AgentsConfig,
 }
 
 impl Default for ExperimentConfig {
@@ -62,12 +57,7 @@ impl Default for ExperimentConfig {
             output: OutputSection::default(),
             env: EnvConfig::default(),
             behaviours: BehavioursConfig::default(),
-            agent: AgentSection::default(),
-            mcts: MctsConfig::default(),
-            dijkstra: DijkstraConfig::default(),
-            model: AttentionConfig::default(),
-            count: CountConfig::default(),
-            ppo: PpoBaselineConfig::default(),
+            agents: AgentsConfig::default(),
         }
     }
 }
@@ -144,10 +134,10 @@ fn parse_set(set: &str) -> Result<Table, ExperimentError> {
     }
 }
 
-/// The config a table describes; a key the config does not have, or a value of the wrong
-/// type, is refused with the key's path.
-fn deserialize(table: &Table, origin: &str) -> Result<ExperimentConfig, ExperimentError> {
-    serde_path_to_error::deserialize(table.clone()).map_err(|e| {
+/// The value a table describes; a key it does not have, or a value of the wrong type, is
+/// refused with the key's path.
+fn read<T: serde::de::DeserializeOwned>(table: Table, origin: &str) -> Result<T, ExperimentError> {
+    serde_path_to_error::deserialize(table).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let message = inner.message().to_owned();
@@ -160,6 +150,27 @@ fn deserialize(table: &Table, origin: &str) -> Result<ExperimentConfig, Experime
             },
         }
     })
+}
+
+/// A value's serialization as a table.
+fn table_of(value: &impl Serialize) -> Table {
+    match Value::try_from(value) {
+        Ok(Value::Table(t)) => t,
+        _ => unreachable!("a config serializes to a table"),
+    }
+}
+
+/// The config a table describes: the agent's sections (the keys of [`AgentsConfig`]) go to
+/// it, the rest to the experiment's own keys.
+fn deserialize(table: &Table, origin: &str) -> Result<ExperimentConfig, ExperimentError> {
+    let agent_keys = table_of(&AgentsConfig::default());
+    let (agents, own): (Table, Table) = table
+        .clone()
+        .into_iter()
+        .partition(|(key, _)| agent_keys.contains_key(key));
+    let mut config: ExperimentConfig = read(own, origin)?;
+    config.agents = read(agents, origin)?;
+    Ok(config)
 }
 
 impl ExperimentConfig {
@@ -197,9 +208,7 @@ impl ExperimentConfig {
             origin: origin.to_owned(),
             message: e.to_string(),
         })?;
-        let Ok(Value::Table(mut table)) = Value::try_from(Self::default()) else {
-            unreachable!("the defaults serialize to a table")
-        };
+        let mut table = Self::default().to_table();
         merge(&mut table, file);
         let mut config = deserialize(&table, origin)?;
         for set in sets {
@@ -246,7 +255,7 @@ impl ExperimentConfig {
         if sorted.len() != self.seeds.len() {
             return Err(ConfigError::new("seeds", "must not repeat a seed"));
         }
-        self.agents().validate()?;
+        self.agents.validate()?;
         self.output.validate().map_err(|e| e.within("output"))?;
         self.env.validate().map_err(|e| e.within("env"))?;
         self.behaviours
@@ -262,7 +271,7 @@ impl ExperimentConfig {
             };
             ConfigError::new(key, e.to_string())
         })?;
-        if self.env.behaviour_items == 2 && self.agent.kind == "ppo" {
+        if self.env.behaviour_items == 2 && self.agents.agent.kind == "ppo" {
             return Err(ConfigError::new(
                 "env.behaviour_items",
                 "is 2, but the PPO baseline acts through single-item behaviours",
@@ -271,21 +280,16 @@ impl ExperimentConfig {
         Ok(())
     }
 
-    /// The agent's sections, as [`build_agent`](mead_agents::build_agent) takes them.
-    pub fn agents(&self) -> AgentsConfig {
-        AgentsConfig {
-            agent: self.agent.clone(),
-            mcts: self.mcts.clone(),
-            dijkstra: self.dijkstra.clone(),
-            model: self.model.clone(),
-            count: self.count.clone(),
-            ppo: self.ppo.clone(),
-        }
+    /// The whole config as one table: its own keys and the agent's sections.
+    pub fn to_table(&self) -> Table {
+        let mut table = table_of(self);
+        table.extend(table_of(&self.agents));
+        table
     }
 
     /// The resolved config as TOML (saved next to the results).
     pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("a config serializes")
+        toml::to_string(&self.to_table()).expect("a config serializes")
     }
 
     /// Where the run folder of `seed` is under `out`: `<out>/<name>/<seed>`.
@@ -318,16 +322,14 @@ mod tests {
     #[test]
     fn the_defaults_file_is_the_crates_defaults_key_for_key() {
         let file: Table = toml::from_str(DEFAULTS).unwrap();
-        let parsed: ExperimentConfig = toml::from_str(DEFAULTS).unwrap();
+        let parsed = deserialize(&file, "configs/defaults.toml").unwrap();
         let defaults = ExperimentConfig::default();
         assert_eq!(
             parsed, defaults,
             "configs/defaults.toml differs from the crates' defaults"
         );
         // Every key the defaults have is written in the file (Option fields left out).
-        let Value::Table(all) = Value::try_from(&defaults).unwrap() else {
-            panic!("a table")
-        };
+        let all = defaults.to_table();
         fn missing(all: &Table, file: &Table, path: &str, out: &mut Vec<String>) {
             for (key, value) in all {
                 let here = format!("{path}{key}");
@@ -350,7 +352,7 @@ mod tests {
 
     #[test]
     fn the_defaults_are_the_papers_values() {
-        let a = load(MINIMAL, &[]).unwrap();
+        let a = load(MINIMAL, &[]).unwrap().agents;
         assert_eq!(
             (a.agent.frames_per_round, a.agent.k, a.agent.eval_episodes),
             (2500, 8, 100)
@@ -372,13 +374,13 @@ mod tests {
             &["agent.k=4", "model.identity_embedding=trainable_random"],
         )
         .unwrap();
-        assert_eq!(c.agent.k, 4);
+        assert_eq!(c.agents.agent.k, 4);
         assert_eq!(
-            c.model.identity_embedding,
+            c.agents.model.identity_embedding,
             mead_world_model::IdentityEmbeddingKind::TrainableRandom
         );
         let c = load(MINIMAL, &["mcts.exploration=2"]).unwrap();
-        assert_eq!(c.mcts.exploration, 2.0);
+        assert_eq!(c.agents.mcts.exploration, 2.0);
     }
 
     #[test]

@@ -248,7 +248,7 @@ mod tests {
         assert!(s.cut && s.rounds == 1 && s.done == [true, false], "{s:?}");
         assert_eq!(s.final_success.0, 0.5);
         assert_eq!(s.commits, ["unrecorded"]);
-        assert!(report_table(&[s.clone()]).contains("1 cut (1 unfinished)"));
+        assert!(report_table(std::slice::from_ref(&s)).contains("1 cut (1 unfinished)"));
         assert!(report_markdown(&[s]).contains("| `mead-report-"));
         std::fs::write(
             root.join("1").join(METRICS_FILE),

@@ -79,10 +79,10 @@ pub fn run_seed(
             (Some(folder), learned)
         }
     };
-    let options = TaskOptions::new(0, config.agent.k)
+    let options = TaskOptions::new(0, config.agents.agent.k)
         .with_env(&config.env)
         .with_behaviours(behaviours);
-    let mut agent = build_agent(&config.agents(), &spec.goal, seed, &mut |behaviour_seed| {
+    let mut agent = build_agent(&config.agents, &spec.goal, seed, &mut |behaviour_seed| {
         let options = TaskOptions {
             behaviour_seed,
             ..options.clone()
@@ -116,9 +116,10 @@ fn drive(
     agent: &mut dyn RoundAgent,
 ) -> Result<bool, ExperimentError> {
     let rounds = config
+        .agents
         .agent
         .total_frames
-        .div_ceil(config.agent.frames_per_round);
+        .div_ceil(config.agents.agent.frames_per_round);
     let mut done = 0;
     let started = Instant::now();
     let written = folder.written.clone();
@@ -176,10 +177,10 @@ fn drive(
             eprintln!(
                 "[{} seed {seed}] {} round {}/{rounds} frames {}/{} success {:.2} accuracy {:.3} fit {} steps, {:.1}s",
                 config.name,
-                bar(m.frames, config.agent.total_frames),
+                bar(m.frames, config.agents.agent.total_frames),
                 m.round,
                 m.frames,
-                config.agent.total_frames,
+                config.agents.agent.total_frames,
                 m.eval_success,
                 m.model_accuracy,
                 m.fit_steps,
