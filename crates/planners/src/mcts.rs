@@ -31,7 +31,8 @@ pub struct MctsConfig {
     pub epsilon: f64,
     /// c of the UCT score Q / r_max + c·√(ln n_parent / n_child), where Q is divided by the
     /// reward bound r_max = 1/√ε so it lies in [0, 1]. Not in the paper; the default 1 is the
-    /// value every experiment of this project ran with (UCB1's √2 explored no better).
+    /// value every experiment of this project ran with (UCB1's constant for rewards in [0, 1]
+    /// would be √2).
     pub exploration: f64,
 }
 
