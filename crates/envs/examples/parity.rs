@@ -1,4 +1,5 @@
-//! Prints the parity table of the lite port against the measured real game.
+//! Prints the parity table of the lite port against the measured real game (the data file
+//! `crates/envs/data/minihack/parity-real.json`, re-measured by `cargo xtask measure-real`).
 //!
 //! `cargo run --release -p mead-envs --example parity -- [scale]` (scale multiplies the
 //! default episode counts).
@@ -17,7 +18,6 @@ fn main() {
         resets: (d.resets as f64 * scale) as usize,
     };
     let rows = parity::rows(&effort).expect("lite runs");
+    // The table ends with the summary: parity rows within tolerance, and the consistency check.
     print!("{}", parity::table(&rows));
-    let bad = rows.iter().filter(|r| !r.ok()).count();
-    println!("{} rows, {} outside tolerance", rows.len(), bad);
 }

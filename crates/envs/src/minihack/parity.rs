@@ -1,13 +1,19 @@
-//! Parity of the lite port with the real game: the measured numbers, and the same numbers
-//! measured on the lite port, each with a tolerance of three standard errors derived from
-//! both episode counts.
+//! Parity of the lite port with the real game: the numbers measured on the real game, and the
+//! same numbers measured on the lite port, each with a tolerance of three standard errors
+//! derived from both episode counts.
 //!
-//! The real numbers come from NetHack 3.6.6 / NLE 1.3.0 / MiniHack 1.0.2 on this project's
-//! machines, with the scripts of `shared/tools/minihack` (spec §15): the random-policy rows
-//! from `random_policy_stats.py 3000` (3000 episodes, seeds 10000..12999; the spec's §14
-//! table is its first 500), the expert rows from `expert.py 3000` and `expert_custom.py
-//! 3000`, the bolt rows from `freeze_stats.py` (spec §7.2, 5000 trials per tool), and the
-//! reset rows from 1000 seeded resets (`measure/s1_reset.py`, spec §2 and §6).
+//! The real numbers come from NetHack 3.6.6 / NLE 1.3.0 / MiniHack 1.0.2, measured by
+//! `xtask/python/measure_real.py` (`cargo xtask measure-real`), which writes the data file
+//! `crates/envs/data/minihack/parity-real.json`; this module compiles that file in
+//! ([`real::REAL_JSON`]) and reads every real value and episode count from it. The groups:
+//! a uniformly random policy on all eight tasks, the scripted experts, single uses of the wand
+//! and the horn by direction and distance, and seeded resets. `docs/minihack-lite.md`
+//! describes the measurements and holds the table.
+//!
+//! Every row is a parity test except the flint-stone count at reset: the lite port draws that
+//! count from a histogram of real resets instead of modelling it, so its row only checks the
+//! copied histogram against the measured mean. It is a [`Check::Consistency`] row, shown in
+//! the table but not counted among the parity rows ([`summary`]).
 
 use std::fmt::Write as _;
 
@@ -20,6 +26,31 @@ use super::glyphs;
 use super::obs::NleObs;
 use super::rollout::{self, RolloutStats};
 use super::task::{Dir, Task};
+
+pub mod real;
+
+pub use real::{RealData, RealDataError};
+
+/// Why the parity rows cannot be computed.
+#[derive(Debug, thiserror::Error)]
+pub enum ParityError {
+    /// The real-game data file is unusable.
+    #[error(transparent)]
+    Real(#[from] RealDataError),
+    /// The lite port failed.
+    #[error("the lite port failed: {0}")]
+    Lite(#[from] EnvError),
+}
+
+/// What a row's tolerance check means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Check {
+    /// The lite port against the real game: a parity test.
+    Parity,
+    /// The lite port against a distribution it copies from the real game: a consistency check
+    /// of the copy, not a parity test.
+    Consistency,
+}
 
 /// One compared quantity.
 #[derive(Clone, Debug, PartialEq)]
@@ -40,6 +71,8 @@ pub struct Row {
     pub lite_n: f64,
     /// The allowed |lite − real|: three standard errors of the difference.
     pub tolerance: f64,
+    /// Parity test or consistency check.
+    pub check: Check,
 }
 
 impl Row {
@@ -65,8 +98,8 @@ impl Row {
         key.row(real, lite, tolerance)
     }
 
-    fn widened(mut self, by: f64) -> Self {
-        self.tolerance += by;
+    fn consistency(mut self) -> Self {
+        self.check = Check::Consistency;
         self
     }
 }
@@ -86,142 +119,10 @@ impl Key<'_> {
             lite,
             lite_n,
             tolerance,
+            check: Check::Parity,
         }
     }
 }
-
-/// Real uniform-random-policy rows (3000 episodes): success, death, time limit, froze without
-/// levitating, mean length, mean return, no-time step fraction, flint thrown per episode.
-const RANDOM: [(Task, [f64; 8]); 8] = [
-    (
-        Task::LevitateBoots,
-        [0.352, 0.0, 0.648, 0.0, 204.5, -0.590, 0.461, 8.5],
-    ),
-    (
-        Task::LevitatePotion,
-        [0.350, 0.0, 0.650, 0.0, 205.7, -0.600, 0.462, 8.6],
-    ),
-    (
-        Task::LevitateRing,
-        [0.328, 0.0, 0.672, 0.0, 210.5, -0.740, 0.507, 7.5],
-    ),
-    (
-        Task::FreezeHorn,
-        [0.066, 0.039, 0.895, 0.0, 239.6, -0.916, 0.410, 11.5],
-    ),
-    (
-        Task::FreezeWand,
-        [0.111, 0.051, 0.837, 0.0, 232.1, -0.836, 0.408, 11.2],
-    ),
-    (
-        Task::FreezeRandom,
-        [0.056, 0.059, 0.885, 0.0, 238.3, -1.020, 0.451, 9.9],
-    ),
-    (
-        Task::Sandbox,
-        [0.239, 0.054, 0.707, 0.0, 218.0, -1.145, 0.635, 4.4],
-    ),
-    (
-        Task::LevitateFreeze,
-        [0.000, 0.033, 0.945, 0.022, 244.5, -1.537, 0.629, 5.1],
-    ),
-];
-const RANDOM_N: f64 = 3000.0;
-
-/// Real expert rows: task, direction rule, episodes, success, death, mean steps to success.
-#[allow(clippy::approx_constant)] // 6.28 is a step count, not τ
-const EXPERT: [(Task, DirRule, f64, f64, f64, f64); 14] = [
-    (Task::LevitateBoots, DirRule::Best, 3000.0, 1.000, 0.0, 5.30),
-    (
-        Task::LevitatePotion,
-        DirRule::Best,
-        3000.0,
-        0.997,
-        0.0,
-        5.30,
-    ),
-    (Task::LevitateRing, DirRule::Best, 3000.0, 1.000, 0.0, 6.28),
-    (Task::FreezeHorn, DirRule::Best, 3000.0, 0.927, 0.073, 8.67),
-    (
-        Task::FreezeHorn,
-        DirRule::RandomDiagonal,
-        3000.0,
-        0.850,
-        0.150,
-        8.80,
-    ),
-    (
-        Task::FreezeHorn,
-        DirRule::Uniform,
-        3000.0,
-        0.641,
-        0.359,
-        8.98,
-    ),
-    (Task::FreezeWand, DirRule::Best, 3000.0, 0.935, 0.065, 7.74),
-    (
-        Task::FreezeWand,
-        DirRule::RandomDiagonal,
-        3000.0,
-        0.868,
-        0.132,
-        7.86,
-    ),
-    (
-        Task::FreezeWand,
-        DirRule::Uniform,
-        3000.0,
-        0.665,
-        0.335,
-        7.95,
-    ),
-    (
-        Task::FreezeRandom,
-        DirRule::Best,
-        3000.0,
-        0.936,
-        0.064,
-        8.24,
-    ),
-    (
-        Task::FreezeRandom,
-        DirRule::RandomDiagonal,
-        3000.0,
-        0.867,
-        0.133,
-        8.35,
-    ),
-    (
-        Task::FreezeRandom,
-        DirRule::Uniform,
-        3000.0,
-        0.663,
-        0.337,
-        8.49,
-    ),
-    (Task::Sandbox, DirRule::Best, 2883.0, 0.969, 0.030, 6.10),
-    (
-        Task::LevitateFreeze,
-        DirRule::Best,
-        2900.0,
-        0.932,
-        0.066,
-        15.41,
-    ),
-];
-
-/// Real bolt rows (spec §7.2): success by free cells ahead d = 0..7, for
-/// (orthogonal wand, orthogonal horn, diagonal wand, diagonal horn).
-const BOLT_BY_DISTANCE: [[f64; 8]; 4] = [
-    [0.120, 0.096, 0.106, 0.369, 0.613, 0.742, 0.727, 0.573],
-    [0.033, 0.016, 0.042, 0.296, 0.585, 0.726, 0.733, 0.537],
-    [0.826, 0.831, 0.821, 0.858, 0.902, 0.868, 0.651, 0.480],
-    [0.845, 0.812, 0.819, 0.863, 0.892, 0.800, 0.750, 0.595],
-];
-/// Real overall bolt success and death of a use from a uniform cell in a uniform direction
-/// (wand, horn), 5000 trials each.
-const BOLT_ALL: [(f64, f64); 2] = [(0.626, 0.305), (0.604, 0.324)];
-const BOLT_N: f64 = 5000.0;
 
 /// How many episodes the lite side plays.
 #[derive(Clone, Copy, Debug)]
@@ -253,48 +154,77 @@ fn sd(values: impl Iterator<Item = f64> + Clone) -> f64 {
     (values.map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt()
 }
 
-fn random_rows(effort: &Effort, rows: &mut Vec<Row>) -> Result<(), EnvError> {
-    for (task, real) in RANDOM {
+fn random_rows(effort: &Effort, real: &RealData, rows: &mut Vec<Row>) -> Result<(), ParityError> {
+    for task in Task::ALL {
+        let r = real.random_row(task)?;
+        let real_n = f64::from(r.episodes);
         let mut env = LiteEnv::new(task);
         let s = rollout::random_policy(&mut env, task, 1_000_000, effort.random_episodes, 7)?;
         let n = s.n() as f64;
         let e = &s.episodes;
         let key = |metric| Key("random", task, metric);
-        let r = |i: usize| (real[i], RANDOM_N);
-        rows.push(Row::proportion(key("success"), r(0), (s.success(), n)));
-        rows.push(Row::proportion(key("death"), r(1), (s.death(), n)));
+        rows.push(Row::proportion(
+            key("success"),
+            (r.success, real_n),
+            (s.success(), n),
+        ));
+        rows.push(Row::proportion(
+            key("death"),
+            (r.death, real_n),
+            (s.death(), n),
+        ));
         rows.push(Row::proportion(
             key("time limit"),
-            r(2),
+            (r.time_limit, real_n),
             (s.time_limit(), n),
         ));
         if task == Task::LevitateFreeze {
             let v = (s.ended_no_reward(), n);
-            rows.push(Row::proportion(key("froze unlevitated"), r(3), v));
+            rows.push(Row::proportion(
+                key("froze unlevitated"),
+                (r.ended_no_reward, real_n),
+                v,
+            ));
         }
         let len_sd = sd(e.iter().map(|x| f64::from(x.steps)));
-        rows.push(Row::mean(key("mean len"), r(4), (s.mean_len(), n), len_sd));
+        rows.push(Row::mean(
+            key("mean len"),
+            (r.mean_len, real_n),
+            (s.mean_len(), n),
+            len_sd,
+        ));
         let ret_sd = sd(e.iter().map(|x| x.ret));
         rows.push(Row::mean(
             key("mean return"),
-            r(5),
+            (r.mean_return, real_n),
             (s.mean_return(), n),
             ret_sd,
         ));
         // The no-time fraction, compared as no-time steps per episode over the mean length.
         let pen_sd = sd(e.iter().map(|x| f64::from(x.penalty_steps))) / s.mean_len();
         let pen = (s.penalty_step_fraction(), n);
-        rows.push(Row::mean(key("no-time fraction"), r(6), pen, pen_sd));
+        rows.push(Row::mean(
+            key("no-time fraction"),
+            (r.no_time_fraction, real_n),
+            pen,
+            pen_sd,
+        ));
         let flint_sd = sd(e.iter().map(|x| f64::from(x.flint_thrown)));
         let flint = (s.mean_flint_thrown(), n);
-        // The real column is rounded to 0.1: widen by the rounding.
-        rows.push(Row::mean(key("flint thrown"), r(7), flint, flint_sd).widened(0.05));
+        rows.push(Row::mean(
+            key("flint thrown"),
+            (r.mean_flint_thrown, real_n),
+            flint,
+            flint_sd,
+        ));
     }
     Ok(())
 }
 
-fn expert_rows(effort: &Effort, rows: &mut Vec<Row>) -> Result<(), EnvError> {
-    for (task, rule, real_n, success, death, steps) in EXPERT {
+fn expert_rows(effort: &Effort, real: &RealData, rows: &mut Vec<Row>) -> Result<(), ParityError> {
+    for r in &real.expert.rows {
+        let (task, rule) = (r.task, r.rule);
+        let real_n = f64::from(r.episodes);
         let mut env = LiteEnv::new(task);
         let s: RolloutStats =
             rollout::expert(&mut env, task, rule, 2_000_000, effort.expert_episodes, 11)?;
@@ -310,25 +240,27 @@ fn expert_rows(effort: &Effort, rows: &mut Vec<Row>) -> Result<(), EnvError> {
         let key = |metric| Key(group, task, metric);
         rows.push(Row::proportion(
             key("success"),
-            (success, real_n),
+            (r.success, real_n),
             (s.success(), n),
         ));
         rows.push(Row::proportion(
             key("death"),
-            (death, real_n),
+            (r.death, real_n),
             (s.death(), n),
         ));
-        let (mean, steps_sd) = s.steps_to_success();
-        let real = (steps, real_n * success);
-        let lite = (mean, n * s.success());
-        // The real column is rounded to 0.01.
-        rows.push(Row::mean(key("steps to success"), real, lite, steps_sd).widened(0.005));
+        if let Some(steps) = r.mean_steps_to_success {
+            let (mean, steps_sd) = s.steps_to_success();
+            let real = (steps, f64::from(r.successes));
+            let lite = (mean, n * s.success());
+            rows.push(Row::mean(key("steps to success"), real, lite, steps_sd));
+        }
     }
     Ok(())
 }
 
-/// One freeze trial as in `freeze_stats.py`: pick the tool up, walk to a uniform cell, use it
-/// once in a uniform direction. Returns (orthogonal, d, success, death).
+/// One freeze trial as in the bolt group of `xtask/python/measure_real.py`: pick the tool up,
+/// walk to a uniform cell, use it once in a uniform direction. Returns (orthogonal, d,
+/// success, death).
 fn freeze_trial(
     env: &mut LiteEnv,
     task: Task,
@@ -400,8 +332,9 @@ fn walk_keys(mut from: (i32, i32), to: (i32, i32)) -> Vec<u8> {
     keys
 }
 
-fn bolt_rows(effort: &Effort, rows: &mut Vec<Row>) -> Result<(), EnvError> {
-    for (t, task) in [Task::FreezeWand, Task::FreezeHorn].into_iter().enumerate() {
+fn bolt_rows(effort: &Effort, real: &RealData, rows: &mut Vec<Row>) -> Result<(), ParityError> {
+    for task in [Task::FreezeWand, Task::FreezeHorn] {
+        let measured = real.bolt_tool(task)?;
         let mut env = LiteEnv::new(task);
         let mut rng = component_rng(5, "parity-bolt");
         // [orth/diag][d] -> (trials, successes); and overall (trials, successes, deaths).
@@ -420,58 +353,55 @@ fn bolt_rows(effort: &Effort, rows: &mut Vec<Row>) -> Result<(), EnvError> {
             succ += u32::from(s);
             death += u32::from(dead);
         }
-        let tool = if t == 0 { "wand" } else { "horn" };
+        let tool = if task == Task::FreezeWand {
+            "wand"
+        } else {
+            "horn"
+        };
         let n_f = f64::from(n);
+        let real_n = f64::from(measured.trials);
         let success = format!("{tool} success, uniform use");
         let dead = format!("{tool} death, uniform use");
         let lite_success = (f64::from(succ) / n_f, n_f);
         let lite_death = (f64::from(death) / n_f, n_f);
-        let (real_success, real_death) = BOLT_ALL[t];
         rows.push(Row::proportion(
             Key("bolt", task, &success),
-            (real_success, BOLT_N),
+            (measured.success, real_n),
             lite_success,
         ));
         rows.push(Row::proportion(
             Key("bolt", task, &dead),
-            (real_death, BOLT_N),
+            (measured.death, real_n),
             lite_death,
         ));
-        for (kind, name) in [(0usize, "orthogonal"), (1, "diagonal")] {
-            for d in 0..8 {
-                // Real trials per d: uniform cells and directions over the 8 x 8 room give
-                // 1/8 of the orthogonal half for each d, and (15 - 2d)/64 of the diagonal half.
-                let share = if kind == 0 {
-                    1.0 / 8.0
-                } else {
-                    (15.0 - 2.0 * d as f64) / 64.0
+        let kinds = [
+            (0usize, "orthogonal", &measured.by_distance.orthogonal),
+            (1, "diagonal", &measured.by_distance.diagonal),
+        ];
+        for (kind, name, cells) in kinds {
+            for cell in cells {
+                // A distance the real trials never met has nothing to compare.
+                let Some(value) = cell.success.filter(|_| cell.trials > 0) else {
+                    continue;
                 };
-                let real_n = match (kind, d, t) {
-                    (1, 7, 0) => 50.0,
-                    (1, 7, 1) => 42.0,
-                    _ => BOLT_N / 2.0 * share,
-                };
-                let (trials, hits) = by_d[kind][d];
+                let (trials, hits) = by_d[kind][cell.d.min(7)];
                 let lite = (
                     f64::from(hits) / f64::from(trials.max(1)),
                     f64::from(trials),
                 );
-                let real = (BOLT_BY_DISTANCE[kind * 2 + t][d], real_n);
-                let metric = format!("{tool} {name} d={d}");
-                // The real column is rounded to 0.001.
-                rows.push(Row::proportion(Key("bolt", task, &metric), real, lite).widened(0.0005));
+                let metric = format!("{tool} {name} d={}", cell.d);
+                let real = (value, f64::from(cell.trials));
+                rows.push(Row::proportion(Key("bolt", task, &metric), real, lite));
             }
         }
     }
     Ok(())
 }
 
-fn reset_rows(effort: &Effort, rows: &mut Vec<Row>) -> Result<(), EnvError> {
-    // Spec §2 and measure/REPORT.md §1: the object lies under the start square.
-    for (task, under, n) in [
-        (Task::FreezeWand, 16.0 / 1000.0, 1000.0),
-        (Task::LevitateBoots, 35.0 / 1000.0, 1000.0),
-    ] {
+fn reset_rows(effort: &Effort, real: &RealData, rows: &mut Vec<Row>) -> Result<(), ParityError> {
+    for task in [Task::FreezeWand, Task::LevitateBoots] {
+        let measured = real.reset_row(task)?;
+        let n = f64::from(measured.resets);
         let mut env = LiteEnv::new(task);
         let mut hidden = 0;
         let mut flint = Vec::new();
@@ -493,23 +423,28 @@ fn reset_rows(effort: &Effort, rows: &mut Vec<Row>) -> Result<(), EnvError> {
         let lite = (hidden as f64 / r, r);
         rows.push(Row::proportion(
             key("object under the start"),
-            (under, n),
+            (measured.object_under_start, n),
             lite,
         ));
         if task == Task::FreezeWand {
-            // Means of the measured histograms (1000 resets).
             let mean = |v: &[f64]| (v.iter().sum::<f64>() / v.len() as f64, r);
+            // The lite port draws the flint count from a histogram of real resets: this row
+            // checks that copy, it does not test the port.
             let flint_sd = sd(flint.iter().copied());
-            rows.push(Row::mean(
-                key("flint stones"),
-                (17.637, 1000.0),
-                mean(&flint),
-                flint_sd,
-            ));
+            rows.push(
+                Row::mean(
+                    key("flint stones"),
+                    (measured.flint.mean, n),
+                    mean(&flint),
+                    flint_sd,
+                )
+                .consistency(),
+            );
+            // The rocks are modelled (three stacks of rn1(6, 6)): a parity row.
             let rocks_sd = sd(rocks.iter().copied());
             rows.push(Row::mean(
                 key("rocks"),
-                (25.330, 1000.0),
+                (measured.rocks.mean, n),
                 mean(&rocks),
                 rocks_sd,
             ));
@@ -518,17 +453,23 @@ fn reset_rows(effort: &Effort, rows: &mut Vec<Row>) -> Result<(), EnvError> {
     Ok(())
 }
 
-/// Measures every row on the lite port.
-pub fn rows(effort: &Effort) -> Result<Vec<Row>, EnvError> {
+/// Measures every row on the lite port, against the compiled-in real data.
+pub fn rows(effort: &Effort) -> Result<Vec<Row>, ParityError> {
+    rows_against(&RealData::embedded()?, effort)
+}
+
+/// Measures every row on the lite port, against `real`.
+pub fn rows_against(real: &RealData, effort: &Effort) -> Result<Vec<Row>, ParityError> {
     let mut rows = Vec::new();
-    random_rows(effort, &mut rows)?;
-    expert_rows(effort, &mut rows)?;
-    bolt_rows(effort, &mut rows)?;
-    reset_rows(effort, &mut rows)?;
+    random_rows(effort, real, &mut rows)?;
+    expert_rows(effort, real, &mut rows)?;
+    bolt_rows(effort, real, &mut rows)?;
+    reset_rows(effort, real, &mut rows)?;
     Ok(rows)
 }
 
-/// The rows as a text table: group, task, metric, real, lite, tolerance, verdict.
+/// The rows as a text table: group, task, metric, real, lite, tolerance, verdict (a
+/// consistency check says so), followed by the [`summary`].
 pub fn table(rows: &[Row]) -> String {
     let mut out = String::new();
     let _ = writeln!(
@@ -537,9 +478,14 @@ pub fn table(rows: &[Row]) -> String {
         "group", "task", "metric", "real", "lite", "|diff|", "tol"
     );
     for r in rows {
+        let verdict = if r.ok() { "yes" } else { "NO" };
+        let note = match r.check {
+            Check::Parity => "",
+            Check::Consistency => " (consistency check, not a parity test)",
+        };
         let _ = writeln!(
             out,
-            "{:16} {:16} {:28} {:>9.3} {:>9.3} {:>9.3} {:>9.3}  {}",
+            "{:16} {:16} {:28} {:>9.3} {:>9.3} {:>9.3} {:>9.3}  {verdict}{note}",
             r.group,
             r.task.slug(),
             r.metric,
@@ -547,8 +493,124 @@ pub fn table(rows: &[Row]) -> String {
             r.lite,
             (r.lite - r.real).abs(),
             r.tolerance,
-            if r.ok() { "yes" } else { "NO" }
         );
     }
+    out.push_str(&summary(rows));
     out
+}
+
+/// Counts of the rows within tolerance: "parity rows: 138 of 138 within tolerance;
+/// consistency checks (not parity tests): 1 of 1".
+pub fn summary(rows: &[Row]) -> String {
+    let count = |check: Check| {
+        let of: Vec<_> = rows.iter().filter(|r| r.check == check).collect();
+        (of.iter().filter(|r| r.ok()).count(), of.len())
+    };
+    let (parity_ok, parity) = count(Check::Parity);
+    let (consistent, checks) = count(Check::Consistency);
+    format!(
+        "parity rows: {parity_ok} of {parity} within tolerance; consistency checks (not parity tests): {consistent} of {checks}\n"
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn real() -> RealData {
+        RealData::embedded().expect("the compiled-in data file parses")
+    }
+
+    #[test]
+    fn the_data_file_holds_every_row_the_table_needs() {
+        let real = real();
+        for task in Task::ALL {
+            let r = real.random_row(task).expect("a random row");
+            assert!(r.episodes > 0 && r.steps > 0, "{task:?}");
+        }
+        let mut expert: Vec<_> = real.expert.rows.iter().map(|r| (r.task, r.rule)).collect();
+        assert_eq!(expert.len(), 14);
+        expert.dedup();
+        assert_eq!(expert.len(), 14, "no row twice");
+        for task in [Task::FreezeHorn, Task::FreezeWand, Task::FreezeRandom] {
+            for rule in [DirRule::Best, DirRule::RandomDiagonal, DirRule::Uniform] {
+                assert!(expert.contains(&(task, rule)), "{task:?} {rule:?}");
+            }
+        }
+        for task in [Task::FreezeWand, Task::FreezeHorn] {
+            let bolt = real.bolt_tool(task).expect("a bolt row");
+            let cells = bolt
+                .by_distance
+                .orthogonal
+                .iter()
+                .chain(&bolt.by_distance.diagonal);
+            assert_eq!(cells.clone().count(), 16);
+            assert_eq!(cells.map(|c| c.trials).sum::<u32>(), bolt.trials);
+        }
+        for task in [Task::FreezeWand, Task::LevitateBoots] {
+            let reset = real.reset_row(task).expect("a reset row");
+            let counted: u32 = reset.flint.histogram.iter().map(|&(_, c)| c).sum();
+            assert_eq!(counted, reset.resets);
+        }
+        for (group, settings) in real.settings() {
+            let v = &settings.versions;
+            assert_eq!(
+                (v.nle.as_str(), v.minihack.as_str()),
+                ("1.3.0", "1.0.2"),
+                "{group}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_malformed_data_file_is_an_error() {
+        assert!(matches!(
+            RealData::parse("{}"),
+            Err(RealDataError::Parse(_))
+        ));
+        let mut real = real();
+        real.random.tasks.retain(|r| r.task != Task::Sandbox);
+        let effort = Effort {
+            random_episodes: 2,
+            expert_episodes: 2,
+            bolt_trials: 2,
+            resets: 2,
+        };
+        assert!(matches!(
+            rows_against(&real, &effort),
+            Err(ParityError::Real(RealDataError::Missing(_)))
+        ));
+    }
+
+    #[test]
+    fn the_flint_row_is_a_consistency_check_outside_the_parity_count() {
+        let real = real();
+        let mut rows = Vec::new();
+        let effort = Effort {
+            resets: 20_000,
+            ..Effort::default()
+        };
+        reset_rows(&effort, &real, &mut rows).expect("the lite port resets");
+        let checks: Vec<_> = rows
+            .iter()
+            .filter(|r| r.check == Check::Consistency)
+            .collect();
+        assert_eq!(checks.len(), 1);
+        assert_eq!(checks[0].metric, "flint stones");
+        assert!(checks[0].ok(), "{}", table(&rows));
+        let rocks = rows.iter().find(|r| r.metric == "rocks").expect("rocks");
+        assert_eq!(rocks.check, Check::Parity);
+        let text = table(&rows);
+        assert!(
+            text.contains("flint stones") && text.contains("consistency check, not a parity test")
+        );
+        assert!(
+            summary(&rows).starts_with(&format!(
+                "parity rows: {n} of {n} within tolerance; consistency checks (not parity tests): 1 of 1",
+                n = rows.len() - 1
+            )),
+            "{}",
+            summary(&rows)
+        );
+    }
 }
