@@ -5,6 +5,8 @@
 //!   [--out runs] [--jobs N]`: MEAD on a task, one process per seed, into
 //!   `runs/<name>/<seed>/`, then the learning curve across seeds.
 //! - `setup-minihack [--python P]`: the project's Python environment for the real MiniHack.
+//! - `measure-real [--episodes N] [--bolt-trials N] [--resets N] [--groups G] [--out PATH]`:
+//!   re-measures the real game's numbers of the lite port's parity table into its data file.
 //! - `report <runs/name> ...`: final success (mean ± 95% CI), frames to 0.8 and 0.9.
 //! - `bench mead [--run-frames N] [--data-frames N] [--steps N]`: MEAD's costs with the
 //!   paper's settings (optimizer steps/s, planner decisions/s, compiled vs burn inference,
@@ -20,6 +22,7 @@ mod bench_envs;
 mod bench_mead;
 mod bench_ppo;
 mod experiment;
+mod measure_real;
 mod setup_minihack;
 
 #[global_allocator]
@@ -41,6 +44,11 @@ commands:
   setup-minihack [--python <python3>]
       creates .venv-minihack in the project with the pinned nle, minihack and gymnasium,
       and checks that every real task starts (the bridge then finds it by itself)
+  measure-real [--episodes N] [--bolt-trials N] [--resets N] [--groups G] [--out PATH]
+      measures on the real game every number of the lite port's parity table (random policy
+      and experts: N = 3000 episodes a task/row; bolt: 5000 trials a tool; 1000 resets) and
+      writes crates/envs/data/minihack/parity-real.json (or PATH); --groups random,expert,
+      bolt,reset re-measures only those
   report <runs/name> [<runs/name> ...]
       the final success of each experiment across its seeds (mean ± 95% CI), the frames at
       which the mean curve first reaches 0.8 and 0.9, and the valid transitions discovered
@@ -88,6 +96,9 @@ fn main() -> Result<()> {
                 _ => bail!("usage: cargo xtask setup-minihack [--python <python3.11>]"),
             };
             setup_minihack::setup(&root(), python)
+        }
+        ["measure-real", ..] => {
+            measure_real::run(&root(), &measure_real::Options::parse(&args[1..])?)
         }
         ["report", dirs @ ..] if !dirs.is_empty() => {
             let summaries = dirs
