@@ -9,7 +9,7 @@ use mead_abstraction::Env;
 use mead_envs::minihack::Task;
 use mead_envs::minihack::nle::{NleConfig, NleEnv, VENV_DIR};
 
-/// The pinned packages (spec §1).
+/// The pinned packages (the versions the parity data was measured with).
 pub const PACKAGES: [&str; 5] = [
     "nle==1.3.0",
     "minihack==1.0.2",
