@@ -22,7 +22,6 @@ KEYS = ["glyphs", "blstats", "message", "inv_glyphs", "inv_letters", "inv_oclass
 HERO = 329  # "human caveman called Agent"
 FLINT = 2351  # an uncursed flint stone (the quivered stack, letter c at reset)
 ROCK = 2352  # rocks (letter d at reset)
-STONE = 2359  # every cell outside the room
 FROST_HORN = 2131
 
 # The 8 x 8 room of the Freeze and custom tasks: top-left cell (absolute) and size.
