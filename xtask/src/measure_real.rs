@@ -83,6 +83,8 @@ pub fn run(root: &Path, o: &Options) -> Result<()> {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     let mut cmd = Command::new(&python);
+    // No __pycache__ next to the scripts in the working tree.
+    cmd.env("PYTHONDONTWRITEBYTECODE", "1");
     cmd.arg(root.join(SCRIPT)).arg("--out").arg(&out);
     for (flag, value) in [
         ("--episodes", o.episodes),
