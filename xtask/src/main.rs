@@ -5,6 +5,8 @@
 //!   [--out runs] [--jobs N]`: MEAD on a task, one process per seed, into
 //!   `runs/<name>/<seed>/`, then the learning curve across seeds.
 //! - `setup-minihack [--python P]`: the project's Python environment for the real MiniHack.
+//! - `measure-real [--episodes N] [--bolt-trials N] [--resets N] [--groups G] [--out PATH]`:
+//!   re-measures the real game's numbers of the lite port's parity table into its data file.
 //! - `report <runs/name> ... [--cut] [--markdown]`: final success (mean ± 95% CI), frames to
 //!   0.8 and 0.9, and the commit each experiment ran.
 //! - `bench mead [--run-frames N] [--data-frames N] [--steps N]`: MEAD's costs with the
@@ -21,6 +23,7 @@ mod bench_envs;
 mod bench_mead;
 mod bench_ppo;
 mod experiment;
+mod measure_real;
 mod setup_minihack;
 
 #[global_allocator]
@@ -42,6 +45,11 @@ commands:
   setup-minihack [--python <python3>]
       creates .venv-minihack in the project with the pinned nle, minihack and gymnasium,
       and checks that every real task starts (the bridge then finds it by itself)
+  measure-real [--episodes N] [--bolt-trials N] [--resets N] [--groups G] [--out PATH]
+      measures on the real game every number of the lite port's parity table (random policy
+      and experts: N = 3000 episodes a task/row; bolt: 5000 trials a tool; 1000 resets) and
+      writes crates/envs/data/minihack/parity-real.json (or PATH); --groups random,expert,
+      bolt,reset re-measures only those
   report <runs/name> [<runs/name> ...] [--cut] [--markdown]
       the final success of each experiment across its seeds (mean ± 95% CI), the frames at
       which the mean curve first reaches 0.8 and 0.9, the valid transitions discovered and
@@ -118,6 +126,9 @@ fn main() -> Result<()> {
                 _ => bail!("usage: cargo xtask setup-minihack [--python <python3.11>]"),
             };
             setup_minihack::setup(&root(), python)
+        }
+        ["measure-real", ..] => {
+            measure_real::run(&root(), &measure_real::Options::parse(&args[1..])?)
         }
         ["report", rest @ ..] => report(rest),
         ["bench", "envs", ..] => {
