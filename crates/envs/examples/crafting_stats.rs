@@ -1,6 +1,7 @@
-//! Prints the statistics of spec §3 and §13.3 for the three crafting tasks: spawn layout
-//! frequencies, the scripted behaviours under the oracle plan (k = 8 and 16), the uniform-random
-//! policy's success, and the random policy's speed in steps per second.
+//! Prints, for the three crafting tasks, the statistics that `docs/crafting.md` gives as
+//! measured on the original ("Measured on the original"): spawn layout frequencies, the
+//! scripted behaviours under the oracle plan (k = 8 and 16), the uniform-random policy's
+//! success, and the random policy's speed in steps per second.
 //!
 //! `cargo run --release -p mead-envs --example crafting_stats -- [oracle_episodes] [random_episodes]`
 

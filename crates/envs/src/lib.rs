@@ -27,7 +27,6 @@
 //! assert!(out.frames >= 1 && x0.len() > 0);
 //! ```
 
-/// The 2D crafting game, its recipe files and its Ab-MDP abstraction.
 pub mod crafting;
 mod env_config;
 pub mod minihack;

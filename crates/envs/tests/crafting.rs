@@ -1,6 +1,7 @@
-//! The 2D crafting port against its specification (`shared/specs/crafting.md`): the rule
-//! engine (§2, §5–§7), the recipe-file validation, spawn statistics (§3), determinism, the
-//! abstraction (§10), the scripted behaviours (§11) and the measured numbers of §13.3.
+//! The 2D crafting port against the original game as `docs/crafting.md` describes it: the
+//! rule engine ("The game" to "A step"), the recipe-file validation, spawn statistics
+//! ("Episode generation"), determinism, the abstraction, the scripted behaviours, and the
+//! numbers measured on the original ("Measured on the original").
 
 use std::sync::Arc;
 
@@ -66,13 +67,14 @@ fn act(env: &mut CraftingEnv, a: Action) -> (f64, bool, bool) {
     (s.reward, s.terminated, s.truncated)
 }
 
-/// Three standard errors of the difference between our proportion and a published one.
+/// Three standard errors of the difference between our proportion and one measured on the
+/// original.
 fn proportion_tolerance(p: f64, n_ours: f64, n_theirs: f64) -> f64 {
     3.0 * (p * (1.0 - p) * (1.0 / n_ours + 1.0 / n_theirs)).sqrt()
 }
 
 // ---------------------------------------------------------------------------------------------
-// Spawns (spec §3)
+// Spawns (docs/crafting.md, "Episode generation")
 
 #[test]
 fn every_reset_has_one_wall_line_a_closed_door_and_the_gate_beside_the_agent() {
@@ -151,11 +153,11 @@ fn exact_layout_probabilities(k: u32) -> (f64, f64) {
 
 #[test]
 fn spawn_statistics_match_the_exact_distribution_and_the_measured_original() {
-    // Spec §3 (4000 resets of the original): door needed 75% / 84% / 90%, agent on an object
-    // 21% / 26% / 31%.
+    // Measured on the original (4000 resets; docs/crafting.md, "Measured on the original"):
+    // door needed 75% / 84% / 90%, agent on an object 21% / 26% / 31%.
     let measured = [(0.75, 0.21), (0.84, 0.26), (0.90, 0.31)];
     let n = 20_000u64;
-    for (task, (door_spec, on_spec)) in CraftingTask::ALL.into_iter().zip(measured) {
+    for (task, (door_original, on_original)) in CraftingTask::ALL.into_iter().zip(measured) {
         let mut env = CraftingEnv::new(task.world(), CraftingConfig::default());
         let (mut door, mut on, mut vertical, mut switch, mut lines) = (0, 0, 0, 0, [0u32; 3]);
         for seed in 0..n {
@@ -176,17 +178,17 @@ fn spawn_statistics_match_the_exact_distribution_and_the_measured_original() {
         let (door_exact, on_exact) = exact_layout_probabilities(k);
         let frac = |c: u32| f64::from(c) / n as f64;
         let sd = |p: f64| 4.0 * (p * (1.0 - p) / n as f64).sqrt();
-        for (what, got, exact, spec) in [
-            ("door needed", frac(door), door_exact, door_spec),
-            ("agent on an object", frac(on), on_exact, on_spec),
+        for (what, got, exact, original) in [
+            ("door needed", frac(door), door_exact, door_original),
+            ("agent on an object", frac(on), on_exact, on_original),
         ] {
             assert!(
                 (got - exact).abs() < sd(exact),
                 "{task:?} {what}: {got:.4} vs exact {exact:.4}"
             );
             assert!(
-                (got - spec).abs() < proportion_tolerance(spec, n as f64, 4000.0) + 0.005,
-                "{task:?} {what}: {got:.4} vs the original's {spec}"
+                (got - original).abs() < proportion_tolerance(original, n as f64, 4000.0) + 0.005,
+                "{task:?} {what}: {got:.4} vs the original's {original}"
             );
         }
         for (what, got, p) in [
@@ -223,7 +225,7 @@ fn four_steps_draws_each_goal_half_the_time_and_places_only_its_station() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The rule engine (spec §2, §5, §6, §7)
+// The rule engine (docs/crafting.md, "The game" to "A step")
 
 #[test]
 fn mining_needs_the_tool_keeps_it_and_stops_at_five() {
@@ -868,14 +870,14 @@ fn the_same_seed_gives_the_same_trajectory() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The abstraction (spec §10)
+// The abstraction (docs/crafting.md, "The abstraction")
 
 fn names_of(world: &World, items: &[mead_envs::crafting::NameId]) -> Vec<String> {
     items.iter().map(|&n| world.name(n).to_owned()).collect()
 }
 
 #[test]
-fn the_item_sets_are_the_spec_closures() {
+fn the_item_sets_are_the_documented_closures() {
     let expected: [&[&str]; 3] = [
         &["Pickaxe", "Gold Ore Vein", "Gold Ore"],
         &[
@@ -922,7 +924,7 @@ fn the_item_sets_are_the_spec_closures() {
 }
 
 #[test]
-fn the_initial_state_and_the_goal_match_the_spec_table() {
+fn the_initial_state_and_the_goal_match_the_documented_table() {
     let world = CraftingTask::FourSteps.world();
     let mut abmdp = make_abmdp(CraftingTask::FourSteps, 0, 8).unwrap();
     for seed in 0..40 {
@@ -987,7 +989,7 @@ fn a_zero_count_is_not_in_the_inventory() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Behaviours (spec §11) and the measured numbers (§13.3)
+// Behaviours (docs/crafting.md, "Behaviours") and the numbers measured on the original
 
 #[test]
 fn navigation_fetches_the_key_and_opens_the_door_on_a_shortest_path() {
@@ -1138,25 +1140,25 @@ fn absent_behaviours_craft_the_ingredient_away() {
     assert_eq!(done, 50);
 }
 
-/// Published mean (spec §13.3, 1000 episodes, rounded to `digits`): ours must lie within
-/// three standard errors of the difference of two means of n episodes with our spread, plus
-/// half the rounding step.
-fn assert_mean_close(what: &str, (mean, sd): (f64, f64), n: usize, published: f64, rounding: f64) {
+/// The original's mean (docs/crafting.md, "Measured on the original": 1000 episodes, rounded
+/// to `rounding`): ours must lie within three standard errors of the difference of two means
+/// of n episodes with our spread, plus half the rounding step.
+fn assert_mean_close(what: &str, (mean, sd): (f64, f64), n: usize, original: f64, rounding: f64) {
     let se = sd / (n as f64).sqrt();
     let tolerance = 3.0 * std::f64::consts::SQRT_2 * se + rounding / 2.0;
     assert!(
-        (mean - published).abs() <= tolerance,
-        "{what}: {mean:.3} vs published {published} (tolerance {tolerance:.3})"
+        (mean - original).abs() <= tolerance,
+        "{what}: {mean:.3} vs the original's {original} (tolerance {tolerance:.3})"
     );
 }
 
 #[test]
 fn scripted_behaviours_with_the_oracle_plan_solve_every_task() {
-    // Spec §13.3: 100% success; mean low-level steps 13.0 / 18.7 / 24.0; mean abstract steps
-    // 2.64 / 3.84 / 4.98 with k = 8 and 2.01 / 3.01 / 4.01 with k = 16.
-    let published = [(13.0, 2.64, 2.01), (18.7, 3.84, 3.01), (24.0, 4.98, 4.01)];
+    // Measured on the original: 100% success; mean low-level steps 13.0 / 18.7 / 24.0; mean
+    // abstract steps 2.64 / 3.84 / 4.98 with k = 8 and 2.01 / 3.01 / 4.01 with k = 16.
+    let original = [(13.0, 2.64, 2.01), (18.7, 3.84, 3.01), (24.0, 4.98, 4.01)];
     let n = 1000;
-    for (task, (steps, abstract8, abstract16)) in CraftingTask::ALL.into_iter().zip(published) {
+    for (task, (steps, abstract8, abstract16)) in CraftingTask::ALL.into_iter().zip(original) {
         let mut abmdp = make_abmdp(task, 1, 8).unwrap();
         let s8 = rollout::oracle(&mut abmdp, n, 0).unwrap();
         assert_eq!(s8.success_rate(), 1.0, "{task:?}");
@@ -1189,10 +1191,10 @@ fn scripted_behaviours_with_the_oracle_plan_solve_every_task() {
 
 #[test]
 fn random_policy_success_matches_the_original() {
-    // Spec §13.3: 3.9% (n = 3000), 0.2%, 0.0% within 100 steps.
-    let published = [0.039, 0.002, 0.0];
+    // Measured on the original: 3.9% (n = 3000), 0.2%, 0.0% within 100 steps.
+    let original = [0.039, 0.002, 0.0];
     let n = 20_000;
-    for (task, p) in CraftingTask::ALL.into_iter().zip(published) {
+    for (task, p) in CraftingTask::ALL.into_iter().zip(original) {
         let mut env = CraftingEnv::new(task.world(), CraftingConfig::default());
         let stats = rollout::random_policy(&mut env, n, 0).unwrap();
         let got = stats.success_rate();
@@ -1277,7 +1279,7 @@ fn the_key_item_is_optional_and_its_pickup_ends_an_option() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Observations (spec §8)
+// Observations (docs/crafting.md, "Observations")
 
 #[test]
 fn the_flat_observation_has_the_ayh_layout() {

@@ -1,4 +1,5 @@
-//! The scripted behaviours π_b of the crafting Ab-MDP (spec §11), written against
+//! The scripted behaviours π_b of the crafting Ab-MDP (`docs/crafting.md`, "Behaviours"),
+//! written against
 //! [`CraftingObs`] only.
 //!
 //! Every policy is stateless and closed-loop: each primitive step is recomputed from the
@@ -10,7 +11,7 @@
 //! | (P → in_inventory), P made by a rule whose inputs are held, at a location on the map | NAV(the nearest such location) → its action (`mine` / `craft` / `grab`) |
 //! | (I → absent), I an inventory item some rule consumes, inputs held, location on the map | NAV(the nearest such location) → its action |
 //! | (F → absent), F a depleting font (only with `deplete_fonts`) | NAV(F) → use it |
-//! | anything else (no drop action; stations, fonts and tools are never removed) | uniformly random primitive actions from a seeded stream until the option ends (decision D6) |
+//! | anything else (no drop action; stations, fonts and tools are never removed) | uniformly random primitive actions from a seeded stream until the option ends (there is no no-op action) |
 //!
 //! With count attributes ([`AttributeKind::Count`]) a change is ±1: +1 obtains one more of
 //! the item (as "→ in_inventory" above, also when some are held), −1 uses one up (as "→
@@ -267,7 +268,8 @@ fn go(
     }
 }
 
-/// The next step towards opening the closed door (spec §11, NAV step 2).
+/// The next step towards opening the closed door, when no target is reachable (NAV's second
+/// step, see the [module docs](self)).
 fn open_door(obs: &CraftingObs, paths: &Paths) -> Option<Action> {
     if obs.door_open() {
         return None;

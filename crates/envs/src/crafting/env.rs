@@ -1,4 +1,5 @@
-//! The gymnasium-style crafting environment: reset, step, reward and the time limit (spec §7).
+//! The gymnasium-style crafting environment: reset, step, reward and the time limit
+//! (`docs/crafting.md`, "A step: goal, reward, time limit").
 
 use std::sync::Arc;
 
@@ -16,10 +17,10 @@ pub const STREAM: &str = "crafting-env";
 /// The number of primitive actions.
 pub const NUM_ACTIONS: usize = 8;
 
-/// The AYH gym time limit (decision D3).
+/// The AYH gym time limit (MEAD gives none: `docs/crafting.md`, "Episode length").
 pub const MAX_STEPS: u32 = 100;
 
-/// The AYH gym success reward (decision D9).
+/// The AYH gym success reward (MEAD gives none: `docs/crafting.md`, "Success reward 5").
 pub const SUCCESS_REWARD: f64 = 5.0;
 
 /// Settings of the low-level game.
@@ -30,7 +31,8 @@ pub struct CraftingConfig {
     pub max_steps: u32,
     /// The reward of the step that reaches the goal (default 5.0).
     pub success_reward: f64,
-    /// Fonts hold one use and vanish when emptied (decision D1; default `false`: infinite).
+    /// Fonts hold one use and vanish when emptied (default `false`: infinite, as in the
+    /// original code; `docs/crafting.md`, "Fonts are infinite").
     pub deplete_fonts: bool,
     /// Every font vanishes at the episode's first successful craft, so no more resources
     /// can be mined once crafting has started (paper App. "Analysis of Assumptions", the

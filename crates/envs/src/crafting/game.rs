@@ -1,5 +1,5 @@
 //! The game state and its rule engine: movement, the door and its gate, grab, mine and craft,
-//! the inventory caps and the goal test (spec §2, §5, §6, §7).
+//! the inventory caps and the goal test (`docs/crafting.md`, "The game" to "A step").
 //!
 //! The game is fully observed, so the state *is* the observation: [`CraftingObs`] holds the
 //! grid, the agent, the door and gate, the inventory and the goal, and offers read-only
@@ -16,7 +16,7 @@ pub const SIZE: usize = 5;
 /// The number of cells.
 pub const CELLS: usize = SIZE * SIZE;
 
-/// A created item stops growing at this count (spec §2.2).
+/// A created item stops growing at this count, as in the original game.
 pub const CREATE_CAP: u32 = 5;
 
 /// Using a font does nothing while some inventory entry equals this count.
@@ -25,7 +25,8 @@ pub const FONT_ENTRY_GUARD: u32 = 5;
 /// Using a font or crafting does nothing while the inventory total equals this count.
 pub const TOTAL_GUARD: u32 = 10;
 
-/// A cell (x, y): x is the column 0..5, y the row 0..5, and `up` is y + 1 (spec §1).
+/// A cell (x, y): x is the column 0..5, y the row 0..5, and `up` is y + 1 (the original's
+/// axes: its human UI draws y = 4 at the top).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Pos {
     /// The column.
@@ -70,7 +71,7 @@ impl Pos {
     }
 }
 
-/// The eight primitive actions, with the AYH gym indices (spec §5, decision D11).
+/// The eight primitive actions, with the AYH gym indices (`docs/crafting.md`, "Actions").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Action {
     /// 0: move to (x, y + 1) (MEAD's N).
@@ -104,7 +105,7 @@ impl Action {
         Action::Craft,
     ];
 
-    /// The four moves, in the fixed neighbour order of the behaviours' BFS (spec §11).
+    /// The four moves, in the fixed neighbour order of the behaviours' BFS.
     pub const MOVES: [Action; 4] = [Action::Up, Action::Down, Action::Right, Action::Left];
 
     /// The gym action index.
@@ -215,7 +216,8 @@ impl Cell {
         uses_left: u32::MAX,
     };
 
-    /// How many more times the font here can be used, when fonts deplete (spec D1);
+    /// How many more times the font here can be used, when fonts deplete
+    /// ([`CraftingConfig::deplete_fonts`](super::CraftingConfig::deplete_fonts));
     /// `None` for an infinite font or no font.
     pub fn uses_left(&self) -> Option<u32> {
         match self.object {
@@ -338,7 +340,7 @@ impl CraftingObs {
         self.close_fonts_on_craft = close;
     }
 
-    /// Clears the map and draws the wall and the closed door (spec §3 steps 2–3).
+    /// Clears the map and draws the wall and the closed door (steps 2–3 of a reset).
     pub(crate) fn start(&mut self, spawn: usize, wall: Wall, gate: Gate) {
         self.cells = [Cell::EMPTY; CELLS];
         for i in 0..SIZE as u8 {
@@ -403,7 +405,7 @@ impl CraftingObs {
         *slot = Some(count);
     }
 
-    /// Adds the corner markers and runs the per-step hook once (spec §3 steps 9–10).
+    /// Adds the corner markers and runs the per-step hook once (the last steps of a reset).
     pub(crate) fn finish_reset(&mut self) {
         for p in [
             Pos::new(0, 0),
@@ -463,7 +465,7 @@ impl CraftingObs {
     }
 
     /// The inventory entry of `name`: `None` if it never entered the inventory, `Some(0)` once
-    /// used up (entries are never deleted, spec §2.2).
+    /// used up (as in the original game, entries are never deleted).
     pub fn entry(&self, name: NameId) -> Option<u32> {
         self.inventory[name.index()]
     }
@@ -541,7 +543,8 @@ impl CraftingObs {
             .map(Pos::from_index)
     }
 
-    /// Takes one action (spec §5), runs the per-step hook (§7) and the goal test (§6).
+    /// Takes one action, runs the per-step hook and the goal test (`docs/crafting.md`, "A
+    /// step").
     /// A finished game ignores every action.
     pub(crate) fn apply(&mut self, action: Action) {
         if self.finished {
@@ -647,7 +650,8 @@ impl CraftingObs {
         true
     }
 
-    /// The creation cap: add below 5, nothing at 5 or more, set when absent (spec §2.2).
+    /// The creation cap: add below 5, nothing at 5 or more, set when absent (the original's
+    /// rule).
     fn create(&mut self, item: NameId, amount: u32) {
         match self.entry(item) {
             Some(c) if c < CREATE_CAP => self.set_inventory(item, c.saturating_add(amount)),

@@ -1,5 +1,5 @@
-//! The crafting object map M (spec §10): a fixed, ordered item set per world, each item with
-//! one of three attributes read from the observation.
+//! The crafting object map M (`docs/crafting.md`, "The abstraction"): a fixed, ordered item
+//! set per world, each item with one of three attributes read from the observation.
 
 use std::sync::Arc;
 
@@ -37,7 +37,7 @@ pub mod attr {
     }
 }
 
-/// What an item's attribute says (spec §10.2, or the paper's adversarial task).
+/// What an item's attribute says (MEAD's three attributes, or the paper's adversarial task).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AttributeKind {
@@ -69,11 +69,12 @@ impl AttributeKind {
     }
 }
 
-/// Which names make up the item set (decision D5).
+/// Which names make up the item set (`docs/crafting.md`, "The item set is the spawns'
+/// closure").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ItemSetKind {
-    /// The closure over the spawns (spec §10.1): spawned objects, the products of rules at
+    /// The closure over the spawns: spawned objects, the products of rules at
     /// spawned locations, and those rules' producible inputs. 3 / 5 / 9 items for MEAD's tasks.
     #[default]
     Closure,
@@ -87,7 +88,8 @@ pub enum ItemSetKind {
 pub struct AbstractionConfig {
     /// Which names are items.
     pub item_set: ItemSetKind,
-    /// Append the door key to the item set (decision D4; default `false`).
+    /// Append the door key to the item set (default `false`: `docs/crafting.md`, "The key is
+    /// not an item").
     pub include_key_item: bool,
     /// What the attributes say (default: presence).
     pub attributes: AttributeKind,
@@ -115,7 +117,7 @@ impl Default for AbstractionConfig {
 /// in file order, repeated until nothing changes), its unlisted producible inputs, its
 /// location and its product; then any spawned object still missing. For MEAD's 4 Steps this
 /// gives Axe, Tree, Wood, Wood Plank Station, Wood Plank, Wood stairs Station, Wood stairs,
-/// Wooden Door Station, Wooden Door (spec §10.1).
+/// Wooden Door Station, Wooden Door.
 pub fn item_set(world: &World, config: &AbstractionConfig) -> Vec<NameId> {
     let book = world.book();
     let mut out: Vec<NameId> = Vec::new();
@@ -208,7 +210,7 @@ pub fn name_of(identity: Identity) -> Option<NameId> {
     u16::try_from(identity.0).ok().map(NameId)
 }
 
-/// The attribute of `name` in `obs` (spec §10.2): in the inventory if its count is positive,
+/// The attribute of `name` in `obs`: in the inventory if its count is positive,
 /// else in the world if some object has its name, else absent.
 pub fn attribute_of(obs: &CraftingObs, name: NameId) -> Attribute {
     if obs.count(name) > 0 {

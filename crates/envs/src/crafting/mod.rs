@@ -1,6 +1,10 @@
 //! `crafting`: the 2D crafting game of *Ask Your Humans* (Chen et al. 2020/2021), the third
-//! MEAD environment, with its Ab-MDP abstraction (port specification:
-//! `shared/specs/crafting.md`).
+//! MEAD environment, with its Ab-MDP abstraction.
+//!
+//! The game's rules, the recipe, spawn and task file formats, episode generation, MEAD's
+//! tasks, the abstraction and behaviours, the numbers measured on the original game and the
+//! port's decisions are written up in full in `docs/crafting.md` in the repository; this
+//! page summarises them.
 //!
 //! # The game
 //!
@@ -23,7 +27,7 @@
 //! (rules and spawns in one file) and names the rule and field of any mistake
 //! ([`RecipeError`]).
 //!
-//! # The abstraction (spec §10–§11)
+//! # The abstraction (`docs/crafting.md`, "The abstraction" and "Behaviours")
 //!
 //! [`CraftingMap`] gives every item of a fixed, ordered item set ([`item_set`]: the closure
 //! over the spawns, 3 / 5 / 9 items for the three tasks) one attribute: in the inventory
@@ -48,46 +52,52 @@
 //! assert!(episode.success);
 //! ```
 //!
-//! # Decisions (spec §14, and where this port had to choose)
+//! # Decisions
 //!
-//! - **D1 fonts**: infinite by default; [`CraftingConfig::deplete_fonts`] gives each font one
-//!   use, after which it vanishes (its attribute becomes absent).
-//! - **D2 4 Steps**: two spawns drawn 50/50 (Wood stairs or Wooden Door); only the sampled
+//! Where the original is ambiguous, contradicts MEAD, or the port had to choose; each is
+//! argued under its name in `docs/crafting.md`, "Port decisions".
+//!
+//! - **Fonts are infinite**, as in the original code; [`CraftingConfig::deplete_fonts`] gives
+//!   each font one use, after which it vanishes (its attribute becomes absent).
+//! - **4 Steps is two spawns**, drawn 50/50 (Wood stairs or Wooden Door); only the sampled
 //!   goal's station is placed; the task goal ([`CraftingTask::goal`]) accepts either product.
-//! - **D3 episode length**: 100 steps, reported as `truncated` (gym's `TimeLimit`); the
-//!   Ab-MDP episode ends with it.
-//! - **D4 key**: not an item by default ([`AbstractionConfig::include_key_item`] adds it);
+//! - **Episode length**: 100 steps, reported as `truncated` (gym's `TimeLimit`); the Ab-MDP
+//!   episode ends with it.
+//! - **The key is not an item** by default ([`AbstractionConfig::include_key_item`] adds it);
 //!   the behaviours open the door themselves.
-//! - **D5 item set**: the closure over the spawns; [`ItemSetKind::AllRules`] takes every name
-//!   the rules mention.
-//! - **D6 impossible behaviours**: uniformly random primitive actions from a seeded stream.
-//! - **D7 item vectors**: built outside this module, by
-//!   `mead_abstraction::embedding::item_features` (the crate-wide tiled one-hot), which the
-//!   spec allows ("either repeat or tile works").
-//! - **D8 learned-policy input**: [`SymbolicEncoder`] (agent, walls, door state, switch state,
-//!   key, one channel per name, inventory counts, goal) beside the AYH encoding
-//!   ([`ObsEncoder`], whose one-hot grid is AYH's seven channels).
-//! - **D9 reward**: 5.0 by default ([`CraftingConfig::success_reward`]).
-//! - **D10 quirks**, reproduced: the "Door" substring channel (so "Wooden Door Station"
-//!   lights it), zero-count inventory entries kept and embedded, the `== 5` / `== 10` caps,
-//!   uncapped grab. (No per-quirk flags: none changes the three tasks.)
-//! - **D11 actions**: the AYH gym indices.
-//! - **D12 randomness**: ChaCha streams from `mead_abstraction::rng` (`"crafting-env"` per
-//!   reset seed, `"crafting-behaviours"` per behaviour seed), no CPython stream.
-//! - **Bad calls**: stepping before `reset` or after the episode ended, or with an action
-//!   outside 0..8, is a typed [`EnvError`](mead_abstraction::EnvError). (Inside the engine a
-//!   finished game ignores actions, as AYH's does.)
+//! - **The item set is the spawns' closure**; [`ItemSetKind::AllRules`] takes every name the
+//!   rules mention.
+//! - **Impossible behaviours act at random**: uniformly random primitive actions from a
+//!   seeded stream.
+//! - **Item vectors are tiled**: they are built outside this module, by
+//!   `mead_abstraction::embedding::item_features` (the crate-wide tiled one-hot), where MEAD
+//!   speaks of a repeated one-hot; either carries the same information.
+//! - **A symbolic input for learned policies**: [`SymbolicEncoder`] (agent, walls, door
+//!   state, switch state, key, one channel per name, inventory counts, goal) beside the AYH
+//!   encoding ([`ObsEncoder`], whose one-hot grid is AYH's seven channels).
+//! - **Success reward 5** by default ([`CraftingConfig::success_reward`]).
+//! - **The original's quirks are kept**: the "Door" substring channel (so "Wooden Door
+//!   Station" lights it), zero-count inventory entries kept and embedded, the `== 5` / `== 10`
+//!   caps, uncapped grab. (No per-quirk flags: none changes the three tasks.)
+//! - **AYH action indices** for the eight actions.
+//! - **The port's own random streams**: ChaCha streams from `mead_abstraction::rng`
+//!   (`"crafting-env"` per reset seed, `"crafting-behaviours"` per behaviour seed), no CPython
+//!   stream.
+//! - **Bad calls are errors**: stepping before `reset` or after the episode ended, or with an
+//!   action outside 0..8, is a typed [`EnvError`](mead_abstraction::EnvError). (Inside the
+//!   engine a finished game ignores actions, as AYH's does.)
 //! - **Rule ambiguity**: when several font rules at one location are satisfied, the first in
 //!   file order fires (AYH raises an error); a station must host exactly one rule and a
 //!   location can never be an item (both checked on load). `chop` rules load but never fire:
 //!   no primitive action chops.
-//! - **Goal text**: the goal item is the trimmed text between the first `(` and `=`; the goal
-//!   embedding is E of the goal item's first two words (AYH's 2nd and 3rd goal-text tokens
-//!   for every canonical goal, and defined for one-word goals, on which AYH would crash).
-//! - **Behaviours**: only changes to another attribute are offered (N × 2 per state; the
-//!   spec's (α, current ξ) is a no-op). Among several usable stations the nearest in BFS
-//!   order wins (the spec's item-set tie-break matters only with two usable stations, which
-//!   no MEAD task has).
+//! - **Goal text and goal embedding**: the goal item is the trimmed text between the first
+//!   `(` and `=`; the goal embedding is E of the goal item's first two words (AYH's 2nd and 3rd
+//!   goal-text tokens for every canonical goal, and defined for one-word goals, on which AYH
+//!   would crash).
+//! - **Behaviour candidates and station choice**: only changes to another attribute are
+//!   offered (N × 2 per state; a change to the current attribute is a no-op). Among several
+//!   usable stations the nearest in BFS order wins (a tie-break by item-set order would
+//!   matter only with two usable stations, which no MEAD task has).
 //!
 //! # Stairs-and-door (paper App. "Analysis of Assumptions")
 //!

@@ -1,5 +1,6 @@
-//! Observation encoders (spec §8): the AYH flat vector over a pluggable word embedding, and
-//! a symbolic one-hot encoding for learned low-level policies (decision D8).
+//! Observation encoders (`docs/crafting.md`, "Observations"): the AYH flat vector over a
+//! pluggable word embedding, and a symbolic one-hot encoding for learned low-level policies,
+//! which need the agent, walls and door that MEAD's observation leaves out.
 //!
 //! Both read a [`CraftingObs`] and write into a caller's buffer, so a rollout allocates
 //! nothing per step. Grids are laid out `[x][y]` ([`Pos::index`]), channels innermost.
@@ -366,7 +367,7 @@ pub const SYMBOLIC_FIXED: [&str; 8] = [
     "corner",
 ];
 
-/// A symbolic encoding for learned low-level policies (decision D8): everything a policy
+/// A symbolic encoding for learned low-level policies: everything a policy
 /// needs to act (agent, walls, door state, gate, objects), unlike the AYH grid embedding.
 ///
 /// Layout: the grid (25 cells × ([`SYMBOLIC_FIXED`] + V name channels)), then the inventory

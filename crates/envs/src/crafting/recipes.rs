@@ -1,4 +1,5 @@
-//! Recipe books: the crafting rules as data (spec §4.1, §4.3), read from TOML and validated.
+//! Recipe books: the crafting rules as data (`docs/crafting.md`, "Rule, spawn and task
+//! files"), read from TOML and validated.
 //!
 //! The canonical book, [`RecipeBook::canonical`], is `crates/envs/data/crafting/recipes.toml`,
 //! embedded in the binary; its header documents the schema. [`RecipeBook::from_toml`] reads any
@@ -45,7 +46,7 @@ pub enum NameKind {
     Item,
 }
 
-/// The action a rule needs (spec §4.1 `required_action`).
+/// The action a rule needs (the original's `required_action`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Verb {
     /// Use a font with the `mine` action.
@@ -93,11 +94,12 @@ impl fmt::Display for Verb {
     }
 }
 
-/// One validated rule (spec §4.1).
+/// One validated rule.
 ///
 /// It fires when the agent takes the matching action on a tile holding `location` and the
 /// inventory holds at least the listed count of every item of `consumes` and `requires`;
-/// then `consumes` is subtracted and `creates` added (with the creation cap of spec §2.2).
+/// then `consumes` is subtracted and `creates` added (with the creation cap,
+/// [`CREATE_CAP`](super::game::CREATE_CAP)).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Rule {
     /// The rule's name (`rule_name`).
@@ -394,7 +396,8 @@ fn parse_rule(number: usize, table: &toml::Table) -> Result<Draft, RecipeError> 
 }
 
 impl RecipeBook {
-    /// The canonical 33-rule book of spec §4.3 ([`CANONICAL_RECIPES`]).
+    /// The canonical 33-rule book, the union of the original game's data files
+    /// ([`CANONICAL_RECIPES`]).
     pub fn canonical() -> RecipeBook {
         static BOOK: OnceLock<RecipeBook> = OnceLock::new();
         BOOK.get_or_init(|| {
@@ -632,7 +635,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_canonical_book_has_the_33_rules_of_the_spec() {
+    fn the_canonical_book_has_the_33_rules_of_the_original() {
         let book = RecipeBook::canonical();
         assert_eq!(book.rules().len(), 33);
         let mines = book.rules().iter().filter(|r| r.verb == Verb::Mine).count();

@@ -1,5 +1,6 @@
 //! Episode statistics: the uniform-random policy on the low-level game, and the scripted
-//! behaviours driven by an oracle plan through the Ab-MDP (spec §13.3).
+//! behaviours driven by an oracle plan through the Ab-MDP (the numbers measured on the
+//! original game are in `docs/crafting.md`, "Measured on the original").
 
 use mead_abstraction::rng::{below, component_rng};
 use mead_abstraction::{AbMdpError, Behaviour, Env, EnvError, Item};

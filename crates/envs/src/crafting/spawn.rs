@@ -1,4 +1,5 @@
-//! Episode generation (spec §3) and explicit layouts ([`Scenario`]) for tests and replays.
+//! Episode generation (`docs/crafting.md`, "Episode generation") and explicit layouts
+//! ([`Scenario`]) for tests and replays.
 
 use mead_abstraction::rng::{ComponentRng, below};
 use thiserror::Error;
@@ -6,8 +7,9 @@ use thiserror::Error;
 use super::game::{CELLS, CraftingObs, Gate, ObjectKind, Pos, SIZE, Wall};
 use super::recipes::{KEY_NAME, NameKind};
 
-/// Draws a new episode into `obs` with the distributions of spec §3 (decision D12: any seeded
-/// generator with these distributions). `font_uses` is a font's capacity when fonts deplete.
+/// Draws a new episode into `obs` with the original game's distributions, from the port's own
+/// seeded stream (`docs/crafting.md`, "Episode generation" and "The port's own random
+/// streams"). `font_uses` is a font's capacity when fonts deplete.
 pub(crate) fn sample(obs: &mut CraftingObs, rng: &mut ComponentRng, font_uses: Option<u32>) {
     let world = std::sync::Arc::clone(obs.world());
     // 1. The spawn.
@@ -65,7 +67,8 @@ pub(crate) fn sample(obs: &mut CraftingObs, rng: &mut ComponentRng, font_uses: O
     obs.finish_reset();
 }
 
-/// An explicit episode layout: every choice of spec §3 made by hand.
+/// An explicit episode layout: every choice of a reset (spawn, wall, gate, agent, objects)
+/// made by hand.
 ///
 /// [`CraftingEnv::reset_to`](super::CraftingEnv::reset_to) loads it; [`Scenario::of`] reads
 /// one back from a state, so a sampled episode can be edited and replayed. Names are the

@@ -1,4 +1,5 @@
-//! MEAD's three crafting tasks (spec §9) and the Ab-MDP constructors.
+//! MEAD's three crafting tasks (`docs/crafting.md`, "MEAD's tasks") and the Ab-MDP
+//! constructors.
 
 use std::sync::{Arc, OnceLock};
 
@@ -23,7 +24,8 @@ pub enum CraftingTask {
     /// "3 Steps": grab the Pickaxe, mine a Diamond, craft Diamond Boots.
     ThreeSteps,
     /// "4 Steps": grab the Axe, mine Wood, craft a Wood Plank, craft Wood stairs or a Wooden
-    /// Door (one goal per episode, 50/50; decision D2).
+    /// Door (one goal per episode, 50/50, as two spawns: `docs/crafting.md`, "4 Steps is two
+    /// spawns").
     FourSteps,
     /// The adversarial task of MEAD's App. "Analysis of Assumptions": hold Wood stairs and a
     /// Wooden Door at once, with no more wood once crafting starts; attributes are inventory
@@ -148,7 +150,7 @@ pub fn world_goal(world: &World, kind: AttributeKind) -> Goal {
     }
 }
 
-/// The Ab-MDP of `task` with the default settings (spec §10): the closure item set,
+/// The Ab-MDP of `task` with the default settings: the closure item set,
 /// single-item scripted behaviours whose random fallback is seeded by `behaviour_seed`, and
 /// the unchanged-steps limit `k` (MEAD uses 8; `k = 0` is an error).
 pub fn make_abmdp(

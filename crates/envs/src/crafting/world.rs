@@ -1,4 +1,5 @@
-//! Worlds: a recipe book plus the spawns a reset draws from (spec §4.2, §6).
+//! Worlds: a recipe book plus the spawns a reset draws from (the spawn format and the goal
+//! text are described in `docs/crafting.md`, "Rule, spawn and task files").
 
 use serde::Deserialize;
 
@@ -40,7 +41,7 @@ pub struct Spawn {
     /// The task depth (AYH `count`).
     pub count: u32,
     /// The objects to place, in placement order: stations, then fonts, then ground items
-    /// (each group in the order written, spec §3 step 8).
+    /// (each group in the order written, as the original places them).
     pub objects: Vec<NameId>,
 }
 
@@ -94,7 +95,7 @@ impl Context for SpawnCtx<'_> {
     }
 }
 
-/// Reads the goal of a goal text as the game does (spec §6): the text between the first `(`
+/// Reads the goal of a goal text as the original game does: the text between the first `(`
 /// and the first `)`, split at `=` into an item name and a count. The name is trimmed.
 /// For a text listing several goals ([`parse_goals`]) this is the first.
 pub fn parse_goal(text: &str) -> Result<(String, u32), String> {
