@@ -9,7 +9,8 @@ use mead_abstraction::Env;
 use mead_envs::minihack::Task;
 use mead_envs::minihack::nle::{NleConfig, NleEnv, VENV_DIR};
 
-/// The pinned packages (spec §1).
+/// The pinned packages: the versions every measurement of the real game was made with
+/// (`docs/minihack-game.md`).
 pub const PACKAGES: [&str; 5] = [
     "nle==1.3.0",
     "minihack==1.0.2",

@@ -1,4 +1,5 @@
-//! Prints the random-policy and expert statistics of every lite task (the spec §9/§14 columns).
+//! Prints the random-policy and expert statistics of every lite task (the columns of the
+//! parity table in `docs/minihack-lite.md`).
 //!
 //! `cargo run --release -p mead-envs --example lite_stats -- [episodes]`
 

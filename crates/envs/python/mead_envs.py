@@ -1,4 +1,5 @@
-"""The paper's two custom tasks in the real MiniHack (spec §11): `import mead_envs` registers
+"""The paper's two custom tasks in the real MiniHack, described in docs/minihack-game.md ("The
+custom tasks"). `import mead_envs` registers
 
   MEAD-Sandbox-v0         each levitation and freeze object with p = 0.5, a second copy with
                           p = 0.5; any use gives +1 and ends the episode

@@ -1,6 +1,7 @@
-//! Reset distributions of the lite port against the real game (spec §2, §6, §11): uniform
-//! appearances, uniform start and object cells, the Sandbox's object counts, and the glyph of
-//! an object being the same on the map and in the inventory.
+//! Reset distributions of the lite port against the real game (`docs/minihack-game.md`,
+//! "Common setup", "Tasks" and "Glyphs and appearances"): uniform appearances, uniform start
+//! and object cells, the Sandbox's object counts, and the glyph of an object being the same on
+//! the map and in the inventory.
 
 use mead_abstraction::Env;
 use mead_envs::minihack::glyphs::{self, AGENT};

@@ -1,4 +1,4 @@
-//! Lock-step replay of real-game episodes (spec §14, item 5) without the real game.
+//! Lock-step replay of real-game episodes without the real game.
 //!
 //! `tests/data/lockstep/<task>.jsonl` holds 25 uniformly random episodes per task recorded on
 //! NetHack 3.6.6 / MiniHack 1.0.2 (`xtask/python/lockstep_trace.py`, compacted by

@@ -1,4 +1,4 @@
-//! The object map M on whole episodes (spec §10).
+//! The object map M on whole episodes (`docs/minihack-game.md`, "The object map").
 
 use mead_abstraction::{AbstractState, Env, Item, ObjectMap};
 use mead_envs::minihack::expert::{DirRule, Expert};
@@ -14,9 +14,10 @@ fn changes(a: &AbstractState, b: &AbstractState) -> Vec<(u32, u8)> {
         .collect()
 }
 
-/// Spec §10's example, on the lite port: the LevitateFreeze expert's episode passes through
-/// stairs in_world, freeze object standing_on then in_inventory, levitation object standing_on
-/// then in_inventory, agent levitating, freeze object used.
+/// The real game's example (`docs/minihack-game.md`, "The object map"), on the lite port:
+/// the LevitateFreeze expert's episode passes through stairs in_world, freeze object
+/// standing_on then in_inventory, levitation object standing_on then in_inventory, agent
+/// levitating, freeze object used.
 #[test]
 fn the_levitate_freeze_expert_episode_has_the_papers_seven_changes() {
     let task = Task::LevitateFreeze;

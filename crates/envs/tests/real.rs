@@ -299,8 +299,8 @@ fn frame(obs: &NleObs, task: Task) -> String {
     )
 }
 
-/// Spec §14 item 5: lite, started from the real first frame, gives the same frames for the
-/// same actions up to the first random outcome.
+/// Lite, started from the real first frame, gives the same frames for the same actions up to
+/// the first random outcome.
 #[test]
 fn lite_replays_real_episodes_frame_for_frame() {
     for task in Task::ALL {

@@ -1,4 +1,5 @@
-//! The scripted behaviours π_b of the MiniHack tasks (spec §5), written against [`NleObs`]
+//! The scripted behaviours π_b of the MiniHack tasks (their key sequences are in
+//! `docs/minihack-game.md`, "Key sequences of the behaviours"), written against [`NleObs`]
 //! only, so that they drive the lite port and the real game alike.
 //!
 //! | behaviour b | policy |

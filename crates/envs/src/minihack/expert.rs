@@ -1,6 +1,7 @@
-//! The scripted experts of the spec (§9, §11): walk onto the object, pick it up, use it, and
-//! use it again until the episode ends. They read only [`NleObs`], so they run on the lite
-//! port and on the real game, and give the ceiling a planner can reach.
+//! The scripted experts measured on the real game (`docs/minihack-game.md`, "Experts"): walk
+//! onto the object, pick it up, use it, and use it again until the episode ends. They read
+//! only [`NleObs`], so they run on the lite port and on the real game, and give the ceiling a
+//! planner can reach.
 
 use std::collections::VecDeque;
 
@@ -11,7 +12,8 @@ use super::glyphs::{self, AGENT, TaskObject};
 use super::obs::NleObs;
 use super::task::{Dir, Task};
 
-/// How the expert chooses the direction of a freeze (spec §9).
+/// How the expert chooses the direction of a freeze (the three rules measured on the real
+/// game).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DirRule {
     /// The best direction of the hero's cell ([`BEST_FREEZE_DIR`]).
@@ -37,7 +39,7 @@ fn is_freeze(glyph: i16) -> bool {
     TaskObject::of(glyph).is_some_and(TaskObject::freezes)
 }
 
-/// A scripted expert for one task (the key sequences of `shared/tools/minihack/expert.py`).
+/// A scripted expert for one task: the key sequences of the experts measured on the real game.
 #[derive(Clone, Debug)]
 pub struct Expert {
     task: Task,

@@ -1,4 +1,5 @@
-//! NetHack 3.6.6 glyph ids and object appearances used by the skill tasks (spec §3, §6).
+//! NetHack 3.6.6 glyph ids and object appearances used by the skill tasks
+//! (`docs/minihack-game.md`, "Glyphs and appearances").
 
 /// The hero ("human caveman called Agent").
 pub const AGENT: i16 = 329;
@@ -265,7 +266,8 @@ pub fn is_scenery(glyph: i16) -> bool {
     ) || (WALL_FIRST..=WALL_LAST).contains(&glyph)
 }
 
-/// The up-close text description of a glyph (spec §6), used for identity embeddings.
+/// The up-close text description of a glyph (constant per glyph, unlike the description from
+/// a distance), used for identity embeddings.
 pub fn describe(glyph: i16) -> String {
     let fixed = match glyph {
         AGENT => Some("human caveman called Agent"),

@@ -1,4 +1,5 @@
-//! The hand-crafted object map M of the paper's MiniHack appendix (spec §10).
+//! The hand-crafted object map M of the paper's MiniHack appendix (`docs/minihack-game.md`,
+//! "The object map").
 //!
 //! It reads only the [`NleObs`] (glyphs, hero position, condition bits, the message line and
 //! the step's message list, the inventory letters and glyphs, the end status), so the same map
@@ -46,7 +47,7 @@ struct MapItem {
     letter: u8,
 }
 
-/// The MiniHack object map M (spec §10; reference `shared/tools/minihack/abstraction.py`).
+/// The MiniHack object map M (`docs/minihack-game.md`, "The object map").
 ///
 /// Identities are glyph ids; the agent is glyph 329. The map remembers each item's position
 /// or inventory letter for the episode, which is what makes `standing_on` and `removed`

@@ -113,12 +113,13 @@ pub struct NleInfo {
     pub end_status: EndStatus,
 }
 
-/// One NLE observation: the arrays the bridge protocol carries (spec §13), the step's
-/// message lines, the end status, and whether the arrays are the terminal snapshot.
+/// One NLE observation: the arrays the bridge protocol carries (`docs/real-minihack.md`,
+/// "Frames"), the step's message lines, the end status, and whether the arrays are the
+/// terminal snapshot.
 ///
-/// On a terminal step the real game returns garbage (spec §0.1); both the lite port and the
-/// bridge instead return the state just before the game quit or at "You die...", and set
-/// `snapshot`.
+/// On a terminal step the real game returns garbage (`docs/real-minihack.md`, "The terminal
+/// observation"); both the lite port and the bridge instead return the state just before the
+/// game quit or at "You die...", and set `snapshot`.
 #[derive(Clone, PartialEq, Eq)]
 pub struct NleObs {
     /// `glyphs[y][x]`, 21 × 79.

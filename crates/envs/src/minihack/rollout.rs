@@ -1,5 +1,6 @@
 //! Episode statistics of a policy on any MiniHack environment: the numbers the parity tests
-//! compare with the measured real game (spec §9, §11, §14).
+//! compare with the measured real game (`docs/minihack-game.md`, "Experts" and "Random
+//! policy"; the rows themselves are the parity table of `docs/minihack-lite.md`).
 
 use mead_abstraction::rng::{below, component_rng};
 use mead_abstraction::{Env, EnvError};
@@ -26,7 +27,8 @@ pub struct EpisodeRecord {
     pub flint_thrown: u32,
 }
 
-/// Aggregates over episodes (the columns of spec §14).
+/// Aggregates over episodes (the random-policy columns of the parity table in
+/// `docs/minihack-lite.md`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RolloutStats {
     /// The episodes.
@@ -165,7 +167,7 @@ where
     Ok(stats)
 }
 
-/// A uniformly random policy on `task` (spec §14), with actions from the stream `seed`.
+/// A uniformly random policy on `task`, with actions from the stream `seed`.
 pub fn random_policy<E>(
     env: &mut E,
     task: Task,
@@ -187,9 +189,9 @@ where
     )
 }
 
-/// The scripted expert on `task` (spec §9, §11). As in the measurements, episodes where the
-/// expert cannot see what it needs at reset (Sandbox: no object; LevitateFreeze: an object
-/// under the hero) are skipped.
+/// The scripted expert on `task` (`docs/minihack-game.md`, "Experts"). As in the measurements
+/// of the real game, episodes where the expert cannot see what it needs at reset (Sandbox: no
+/// object; LevitateFreeze: an object under the hero) are skipped.
 pub fn expert<E>(
     env: &mut E,
     task: Task,

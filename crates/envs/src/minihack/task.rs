@@ -1,4 +1,5 @@
-//! The eight MiniHack tasks: rooms, action sets and reward events (spec §2.1, §11).
+//! The eight MiniHack tasks: rooms, action sets and reward events (`docs/minihack-game.md`,
+//! "Tasks").
 
 use serde::{Deserialize, Serialize};
 
@@ -210,7 +211,7 @@ pub enum RewardEvent {
     /// Either (the Sandbox).
     LevitationOrFreeze,
     /// The freeze message ends the episode; the reward is 1 only while levitating
-    /// (MEAD-LevitateFreeze, spec §11).
+    /// (MEAD-LevitateFreeze; `docs/minihack-game.md`, "The custom tasks").
     FreezeWhileLevitating,
 }
 

@@ -1,4 +1,5 @@
-//! The bolt of cold: NetHack 3.6.6 `dobuzz` in a lit room surrounded by stone (spec §7.1).
+//! The bolt of cold: NetHack 3.6.6 `dobuzz` in a lit room surrounded by stone
+//! (`docs/minihack-game.md`, "The bolt of cold").
 //!
 //! Random draws happen in the game's order, through [`Chance`], so that a test can enumerate
 //! every branch of this very code and compare exact probabilities with the measured table.
@@ -238,7 +239,8 @@ pub(crate) mod tests {
         assert!(s > 0.0 && d > 0.0 && s + d <= 1.0 + 1e-9);
     }
 
-    /// Spec §7.2: orthogonal use by free cells ahead d, averaged over the cells (model column).
+    /// Orthogonal use by free cells ahead d, averaged over the cells: the exact model's values
+    /// that 5000 real trials per tool validated (`docs/minihack-game.md`, "The bolt of cold").
     #[test]
     fn orthogonal_success_by_distance_matches_the_validated_model() {
         let expected = [0.110, 0.110, 0.110, 0.364, 0.619, 0.730, 0.714, 0.571];
@@ -254,11 +256,12 @@ pub(crate) mod tests {
         }
     }
 
-    /// The exact enumeration equals `buzz_sim.py`'s (spec §7.1) to rounding: over all 512
-    /// (cell, direction) pairs 0.626543 success / 0.304260 death (the real game: 0.626 / 0.305
-    /// in 5000 trials), and the best direction of every cell is the table the experts use.
+    /// The exact enumeration equals the validated model of the bolt to rounding
+    /// (`docs/minihack-game.md`, "The bolt of cold"): over all 512 (cell, direction) pairs
+    /// 0.626543 success / 0.304260 death (the real game: 0.626 / 0.305 in 5000 trials), and the
+    /// best direction of every cell is the table the experts use.
     #[test]
-    fn uniform_use_over_the_room_matches_buzz_sim_and_the_best_direction_table() {
+    fn uniform_use_over_the_room_matches_the_validated_model_and_the_best_direction_table() {
         let (mut s, mut d) = (0.0, 0.0);
         for ry in 0..8 {
             for rx in 0..8 {
@@ -288,7 +291,7 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn single_cells_match_buzz_sim_for_wand_and_horn() {
+    fn single_cells_match_the_validated_model_for_wand_and_horn() {
         let wand = exact_outcome(LARGE_ROOM, cell(3, 3), (1, -1), false);
         assert!((wand.0 - 0.926_132_07).abs() < 1e-6 && (wand.1 - 0.073_867_93).abs() < 1e-6);
         let horn = exact_outcome(LARGE_ROOM, cell(3, 4), (1, 0), true);

@@ -1,5 +1,6 @@
 //! Commands given with no prompt open: moving, picking up, opening the use prompts, firing.
-//! Every message and time cost here is measured on the real game (spec §4, `measure/REPORT.md`).
+//! Every message and time cost here is measured on the real game (`docs/minihack-game.md`,
+//! "Commands and prompts").
 
 use super::game::{Aim, Game, Prompt, Use};
 use super::objects::{Kind, Worn};
@@ -55,7 +56,10 @@ impl Game {
         true
     }
 
-    /// `g` + direction: runs until something interesting (spec §4 rush rules).
+    /// `g` + direction: runs until stone, a monster ahead, the stairs or an object underfoot
+    /// (unless levitating), and stops where NetHack's `lookaround` sees the stairs or a
+    /// monster next to the hero, unless behind him (`docs/minihack-game.md`, "Commands and
+    /// prompts").
     pub(crate) fn rush(&mut self, dir: Dir) {
         if !self.walk(dir) {
             return;

@@ -1,4 +1,5 @@
-//! Episode generation: the hero, the starting inventory and the task's objects (spec §2, §6, §11).
+//! Episode generation: the hero, the starting inventory and the task's objects
+//! (`docs/minihack-game.md`, "Common setup", "Tasks" and "Glyphs and appearances").
 
 use mead_abstraction::rng::{ComponentRng, below};
 
@@ -7,7 +8,7 @@ use super::objects::{Kind, Obj, Worn};
 use crate::minihack::glyphs;
 use crate::minihack::task::Task;
 
-/// Measured histograms (1000 real resets, `measure/s1_reset.py`): value, count.
+/// Measured histograms (1000 seeded resets of the real game): value, count.
 const FLINT_COUNTS: &[(u32, u32)] = &[
     (10, 13),
     (11, 38),

@@ -5,7 +5,7 @@
 //! the real glyph ids, `blstats`, the message line and the step's message list, the inventory
 //! arrays, the end status, and on the terminal step the real final state (`snapshot`).
 //!
-//! What is ported (spec §2–§8 and `measure/REPORT.md`, both measured on NetHack 3.6.6):
+//! What is ported (measured on NetHack 3.6.6 and written up in `docs/minihack-game.md`):
 //! per-episode shuffled appearances; the getobj, ring-finger, Improvise? and break-wand
 //! prompts with their exact texts, which no action can cancel; inventory letters answered by
 //! action keys; throwing flint (and, from an empty quiver, the sling, club or task object),

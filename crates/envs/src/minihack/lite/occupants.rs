@@ -1,5 +1,6 @@
 //! Quaffing, and the potion occupants: the milky potion's ghost and the smoky potion's djinni
-//! (`measure/REPORT.md` §6). They are the only monsters of the tasks.
+//! (`docs/minihack-game.md`, "Levitation and the potion occupants"). They are the only
+//! monsters of the tasks.
 
 use super::bolt::Chance;
 use super::game::Game;

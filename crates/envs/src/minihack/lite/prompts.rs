@@ -59,7 +59,8 @@ impl Game {
         self.prompt = open;
     }
 
-    /// A held object chosen at a getobj prompt (`measure/REPORT.md` §3.2).
+    /// A held object chosen at a getobj prompt (`docs/minihack-game.md`, "Commands and
+    /// prompts").
     fn use_object(&mut self, use_: Use, i: usize) {
         let (_, allow_all) = self.use_candidates(use_);
         let kind = self.inv[i].kind;

@@ -1,4 +1,5 @@
-//! The tty top line: how one step's messages become lines (spec §7.3).
+//! The tty top line: how one step's messages become lines (`docs/minihack-game.md`, "Message
+//! lines").
 
 /// Width rule of the 80-column tty: a message joins the current line when
 /// `len(new) + len(line) + 3 < 72`.

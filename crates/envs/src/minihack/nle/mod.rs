@@ -3,9 +3,10 @@
 //!
 //! [`NleEnv`] starts `python -u mead_bridge.py` (the script is shipped inside this crate and
 //! written to a temporary folder on first use), checks the protocol version, and exchanges
-//! one line per request and one binary frame per reply (spec §13, protocol version 1). NetHack
-//! is seeded explicitly before every reset (spec §0.7), and terminal steps carry the snapshot
-//! the bridge takes at "You die..." or before quitting (spec §0.1).
+//! one line per request and one binary frame per reply (protocol version 1;
+//! `docs/real-minihack.md`, "The bridge"). NetHack is seeded explicitly before every reset
+//! (`reset(seed=...)` does not seed it), and terminal steps carry the snapshot the bridge
+//! takes at "You die..." or before quitting (NLE's own terminal observation is garbage).
 //!
 //! Python is found without configuration: [`NleConfig::python`], else `$MEAD_PYTHON`, else the
 //! project's `.venv-minihack` (`cargo xtask setup-minihack` makes it) in the current folder or

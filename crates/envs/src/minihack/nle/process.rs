@@ -244,7 +244,7 @@ impl Drop for Process {
 
 /// The size of an OBS frame's fixed part after the 5-byte prefix: 8-byte header + arrays.
 pub(crate) const OBS_HEADER: usize = 8;
-/// The arrays of an OBS frame (spec §13): 8302 bytes.
+/// The arrays of an OBS frame (`docs/real-minihack.md`, "Frames"): 8302 bytes.
 pub(crate) const OBS_ARRAYS: usize = 21 * 79 * 2 + 27 * 4 + 256 + 55 * 2 + 55 + 55 + 55 * 80;
 
 fn read_exact(r: &mut impl Read, n: usize) -> Result<Vec<u8>, String> {
