@@ -9,7 +9,8 @@ use mead_abstraction::Env;
 use mead_envs::minihack::Task;
 use mead_envs::minihack::nle::{NleConfig, NleEnv, VENV_DIR};
 
-/// The pinned packages (the versions the parity data was measured with).
+/// The pinned packages: the versions every measurement of the real game was made with
+/// (`docs/minihack-game.md`, and the parity data `cargo xtask measure-real` writes).
 pub const PACKAGES: [&str; 5] = [
     "nle==1.3.0",
     "minihack==1.0.2",
