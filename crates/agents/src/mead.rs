@@ -68,7 +68,7 @@ pub(crate) fn build_mead(
 /// The folder of a run that holds MEAD's fitted model.
 pub const MODEL_DIR: &str = "model";
 
-/// Episodes lost in a row (see [`EnvError::Interrupted`]) after which the agent stops: the
+/// Episodes lost in a row (see [`EnvError::Interrupted`](mead_abstraction::EnvError::Interrupted)) after which the agent stops: the
 /// environment is failing every time, not now and then.
 pub const MAX_CONSECUTIVE_INTERRUPTIONS: u32 = 5;
 
@@ -160,7 +160,7 @@ pub struct RoundMetrics {
     /// Exploration episodes started so far (lost ones not included).
     pub explore_episodes: u64,
     /// Episodes, exploration and evaluation, lost to the environment so far
-    /// ([`EnvError::Interrupted`], e.g. the real game's process crashed) and discarded.
+    /// ([`EnvError::Interrupted`](mead_abstraction::EnvError::Interrupted), e.g. the real game's process crashed) and discarded.
     #[serde(default)]
     pub interrupted_episodes: u64,
 }

@@ -1,15 +1,15 @@
 //! The paper's model-free baseline (App. "Baseline Methods"): PPO on the Ab-MDP, with a
 //! set-attention actor-critic over the abstract state.
 //!
-//! [`AbMdpLearningEnv`] wraps an [`AbMdp`] as a [`LearningEnv`]:
+//! [`AbMdpLearningEnv`] wraps an Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`]:
 //!
-//! - **observation**: the items of [`AbMdp::state`] in its (sorted) order, as `max_items`
+//! - **observation**: the items of [`AbstractEnv::state`] in its (sorted) order, as `max_items`
 //!   slots of `identity embedding ‖ attribute one-hot ‖ presence flag`; slots past the state's
 //!   items are zeros (presence 0). A state with more than `max_items` items is an error naming
 //!   the limit.
 //! - **action**: `slot × num_attributes + attribute`, the behaviour "give the slot's item this
 //!   attribute", legal exactly when `Behaviour::new(item, attribute)` is one of
-//!   [`AbMdp::candidates`] (candidates that change more than one item have no action).
+//!   [`AbstractEnv::candidates`] (candidates that change more than one item have no action).
 //! - **reward**: the environment's extrinsic reward ([`AbstractStep::reward`]); the episode
 //!   ends when the low-level episode does (terminated or truncated, as the low level says).
 //!
@@ -142,8 +142,10 @@ pub(crate) const PPO: AgentKind = AgentKind {
     },
 };
 
-/// An Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`] (see the [module docs](self) for the
-/// encoding), counting the frames, transitions and episodes it runs.
+/// An Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`], counting the frames, transitions and
+/// episodes it runs: the observation is the state's items as `max_items` slots of identity
+/// embedding ‖ attribute one-hot ‖ presence flag, an action is (slot, new attribute), legal
+/// exactly when it names a candidate behaviour, and the reward is the environment's.
 pub struct AbMdpLearningEnv<A> {
     abmdp: A,
     embedder: Arc<dyn IdentityEmbedder>,
