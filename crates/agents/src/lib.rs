@@ -66,7 +66,7 @@ pub use learners::{
 };
 pub use mead::{
     DynMeadAgent, EvalEpisode, MAX_CONSECUTIVE_INTERRUPTIONS, MODEL_DIR, MeadAgent, MeadConfig,
-    RoundMetrics, RoundReport, TraceStep,
+    RoundMetrics, RoundReport, RoundSeconds, TraceStep,
 };
 pub use memory::{Corrected, EpisodeMemory};
 pub use ppo_baseline::{AbMdpLearningEnv, PPO_DIR, PpoAgent, PpoAgentConfig, PpoBaselineConfig};

@@ -2,6 +2,7 @@
 //! success model, evaluate with Dijkstra to the task's goal, repeat.
 
 use std::collections::BTreeSet;
+use std::time::Instant;
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
 use mead_abstraction::{
@@ -128,6 +129,20 @@ pub struct RoundReport {
     pub metrics: RoundMetrics,
     /// The evaluation episodes of this round.
     pub episodes: Vec<EvalEpisode>,
+    /// Wall-clock seconds of the round's three parts (not deterministic, so apart from the
+    /// metrics).
+    pub seconds: RoundSeconds,
+}
+
+/// Wall-clock seconds of a round's parts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RoundSeconds {
+    /// Collecting frames (exploring, or a model-free agent's training rollouts).
+    pub explore: f64,
+    /// Fitting the world model (or a model-free agent's gradient steps).
+    pub fit: f64,
+    /// The evaluation episodes.
+    pub evaluate: f64,
 }
 
 /// The numbers of one round: all deterministic for a given config and seed (the experiments
@@ -333,9 +348,17 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
             .config
             .frames_per_round
             .min(self.config.total_frames - self.frames.min(self.config.total_frames));
+        let started = Instant::now();
         self.collect(budget)?;
+        let explored = Instant::now();
         let fit = self.fit()?;
+        let fitted = Instant::now();
         let episodes = self.evaluate()?;
+        let seconds = RoundSeconds {
+            explore: (explored - started).as_secs_f64(),
+            fit: (fitted - explored).as_secs_f64(),
+            evaluate: fitted.elapsed().as_secs_f64(),
+        };
         let n = episodes.len().max(1) as f64;
         let metrics = RoundMetrics {
             round: self.round,
@@ -352,7 +375,11 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
             explore_episodes: self.explore_episodes,
             interrupted_episodes: self.interrupted_episodes,
         };
-        Ok(RoundReport { metrics, episodes })
+        Ok(RoundReport {
+            metrics,
+            episodes,
+            seconds,
+        })
     }
 
     /// Explores until `budget` more frames are collected (finishing the abstract step that

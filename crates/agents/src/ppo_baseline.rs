@@ -37,7 +37,10 @@ use mead_low_level::{
 use rand_chacha::rand_core::Rng as _;
 use serde::{Deserialize, Serialize};
 
-use crate::{AgentError, AgentKind, EvalEpisode, RoundAgent, RoundMetrics, RoundReport, TraceStep};
+use crate::{
+    AgentError, AgentKind, EvalEpisode, RoundAgent, RoundMetrics, RoundReport, RoundSeconds,
+    TraceStep,
+};
 
 /// The folder of a run that holds the PPO baseline's trained learner.
 pub const PPO_DIR: &str = "ppo";
@@ -533,6 +536,7 @@ impl<A: AbstractEnv> RoundAgent for PpoAgent<A> {
         self.round += 1;
         let target = (self.frames() + self.config.frames_per_round).min(self.config.total_frames);
         let mut fit_steps = 0u64;
+        let started = std::time::Instant::now();
         while self.frames() < target {
             let stats = self.ppo.update(&mut self.train, &mut self.session)?;
             fit_steps += (stats.epochs * self.config.ppo.n_minibatches) as u64;
@@ -543,6 +547,7 @@ impl<A: AbstractEnv> RoundAgent for PpoAgent<A> {
                 "PPO baseline update"
             );
         }
+        let trained = std::time::Instant::now();
         let mut episodes = Vec::with_capacity(self.config.eval_episodes);
         for _ in 0..self.config.eval_episodes {
             let seed = self.eval_seeds.next_u64();
@@ -568,7 +573,17 @@ impl<A: AbstractEnv> RoundAgent for PpoAgent<A> {
             explore_episodes: envs.iter().map(AbMdpLearningEnv::episodes).sum(),
             interrupted_episodes: 0,
         };
-        Ok(RoundReport { metrics, episodes })
+        // PPO's rollouts and gradient steps interleave: the whole training counts as fitting.
+        let seconds = RoundSeconds {
+            explore: 0.0,
+            fit: (trained - started).as_secs_f64(),
+            evaluate: trained.elapsed().as_secs_f64(),
+        };
+        Ok(RoundReport {
+            metrics,
+            episodes,
+            seconds,
+        })
     }
 }
 

@@ -150,11 +150,15 @@ fn drive(
                 )));
             }
         } else {
+            let t = &report.seconds;
             let timing = format!(
-                "{{\"round\":{},\"round_seconds\":{:.3},\"wall_seconds\":{:.3}}}",
+                "{{\"round\":{},\"round_seconds\":{:.3},\"wall_seconds\":{:.3},\"explore_seconds\":{:.3},\"fit_seconds\":{:.3},\"eval_seconds\":{:.3}}}",
                 m.round,
                 round_start.elapsed().as_secs_f64(),
-                started.elapsed().as_secs_f64()
+                started.elapsed().as_secs_f64(),
+                t.explore,
+                t.fit,
+                t.evaluate
             );
             let mut rows = String::new();
             for (i, e) in report.episodes.iter().enumerate() {
