@@ -55,9 +55,10 @@ n_epochs = 1
 hidden_sizes = [8]
 "#;
 
-/// Every key of the config, as dotted paths, and a few it does not have.
-fn keys() -> Vec<String> {
-    fn walk(value: &Value, path: &str, out: &mut Vec<String>) {
+/// Every key of the config, as dotted paths with their default values, and a few it does not
+/// have (with a string value).
+fn keys() -> Vec<(String, Value)> {
+    fn walk(value: &Value, path: &str, out: &mut Vec<(String, Value)>) {
         match value {
             Value::Table(t) => {
                 for (k, v) in t {
@@ -69,39 +70,28 @@ fn keys() -> Vec<String> {
                     walk(v, &here, out);
                 }
             }
-            _ => out.push(path.to_owned()),
+            _ => out.push((path.to_owned(), value.clone())),
         }
     }
     let mut out = Vec::new();
     walk(
-        &Value::try_from(ExperimentConfig::default()).unwrap(),
+        &Value::Table(ExperimentConfig::default().to_table()),
         "",
         &mut out,
     );
-    out.extend(["mcts.sims", "agent.frames", "nmae", "ppo.learner.gama"].map(String::from));
+    for unknown in ["mcts.sims", "agent.frames", "nmae", "ppo.learner.gama"] {
+        out.push((unknown.to_owned(), Value::String(String::new())));
+    }
     out
 }
 
 /// Values of every type, in and out of every range (kept small enough to run in seconds).
-const VALUES: &[&str] = &[
-    "0",
-    "1",
-    "2",
-    "3",
-    "7",
-    "64",
-    "1000",
-    "-1",
-    "0.0",
-    "0.5",
-    "1.0",
-    "1.5",
-    "-0.5",
-    "1e-9",
-    "nan",
-    "inf",
-    "true",
-    "false",
+const INTEGERS: &[&str] = &["0", "1", "2", "3", "7", "64", "1000", "-1"];
+const FLOATS: &[&str] = &[
+    "0.0", "0.5", "1.0", "1.5", "-0.5", "1e-9", "nan", "inf", "2",
+];
+const BOOLS: &[&str] = &["true", "false"];
+const STRINGS: &[&str] = &[
     "\"x\"",
     "\"\"",
     "mead",
@@ -114,13 +104,24 @@ const VALUES: &[&str] = &[
     "trainable_random",
     "relu",
     "mlp",
-    "[0]",
-    "[8]",
-    "[]",
     "crafting/2-steps",
     "minihack/freeze-wand",
     "crafting/custom",
 ];
+const ARRAYS: &[&str] = &["[0]", "[8]", "[]", "[8, 8]"];
+
+/// A value for a key whose default is `default`: of its type when `same_type`, else of any.
+fn value(default: &Value, same_type: bool, pick: usize) -> &'static str {
+    let pool: Vec<&'static str> = match (same_type, default) {
+        (true, Value::Integer(_)) => INTEGERS.to_vec(),
+        (true, Value::Float(_)) => FLOATS.to_vec(),
+        (true, Value::Boolean(_)) => BOOLS.to_vec(),
+        (true, Value::String(_)) => STRINGS.to_vec(),
+        (true, Value::Array(_)) => ARRAYS.to_vec(),
+        _ => [INTEGERS, FLOATS, BOOLS, STRINGS, ARRAYS].concat(),
+    };
+    pool[pick % pool.len()]
+}
 
 /// Whether `message` names a key in backquotes or in an override.
 fn names_a_key(message: &str, sets: &[String]) -> bool {
@@ -196,12 +197,15 @@ fn an_override_is_refused_naming_a_key_or_the_run_starts() {
     };
     let keys = keys();
     let outcomes = std::sync::Mutex::new(Vec::new());
-    let strategy = prop::collection::vec((0..usize::MAX, 0..VALUES.len()), 1..3);
+    let strategy = prop::collection::vec((0..usize::MAX, any::<bool>(), 0..usize::MAX), 1..3);
     proptest::test_runner::TestRunner::new(config)
         .run(&strategy, |picks| {
             let sets: Vec<String> = picks
                 .iter()
-                .map(|&(k, v)| format!("{}={}", keys[k % keys.len()], VALUES[v]))
+                .map(|&(k, same, v)| {
+                    let (key, default) = &keys[k % keys.len()];
+                    format!("{key}={}", value(default, same, v))
+                })
                 .collect();
             let case = mead_abstraction::rng::fnv1a64(sets.join(" ").as_bytes());
             let out = scratch(&format!("{case:x}"));
