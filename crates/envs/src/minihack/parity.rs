@@ -154,6 +154,27 @@ fn sd(values: impl Iterator<Item = f64> + Clone) -> f64 {
     (values.map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt()
 }
 
+/// The success and death rows of one task and group: the real game's (success, death) of
+/// `real_n` episodes against the lite port's rollouts `s`.
+fn outcome_rows<'a>(
+    key: &impl Fn(&'a str) -> Key<'a>,
+    (success, death, real_n): (f64, f64, f64),
+    s: &RolloutStats,
+    rows: &mut Vec<Row>,
+) {
+    let n = s.n() as f64;
+    rows.push(Row::proportion(
+        key("success"),
+        (success, real_n),
+        (s.success(), n),
+    ));
+    rows.push(Row::proportion(
+        key("death"),
+        (death, real_n),
+        (s.death(), n),
+    ));
+}
+
 fn random_rows(effort: &Effort, real: &RealData, rows: &mut Vec<Row>) -> Result<(), ParityError> {
     for task in Task::ALL {
         let r = real.random_row(task)?;
@@ -163,16 +184,7 @@ fn random_rows(effort: &Effort, real: &RealData, rows: &mut Vec<Row>) -> Result<
         let n = s.n() as f64;
         let e = &s.episodes;
         let key = |metric| Key("random", task, metric);
-        rows.push(Row::proportion(
-            key("success"),
-            (r.success, real_n),
-            (s.success(), n),
-        ));
-        rows.push(Row::proportion(
-            key("death"),
-            (r.death, real_n),
-            (s.death(), n),
-        ));
+        outcome_rows(&key, (r.success, r.death, real_n), &s, rows);
         rows.push(Row::proportion(
             key("time limit"),
             (r.time_limit, real_n),
@@ -238,16 +250,7 @@ fn expert_rows(effort: &Effort, real: &RealData, rows: &mut Vec<Row>) -> Result<
             _ => "expert",
         };
         let key = |metric| Key(group, task, metric);
-        rows.push(Row::proportion(
-            key("success"),
-            (r.success, real_n),
-            (s.success(), n),
-        ));
-        rows.push(Row::proportion(
-            key("death"),
-            (r.death, real_n),
-            (s.death(), n),
-        ));
+        outcome_rows(&key, (r.success, r.death, real_n), &s, rows);
         if let Some(steps) = r.mean_steps_to_success {
             let (mean, steps_sd) = s.steps_to_success();
             let real = (steps, f64::from(r.successes));
