@@ -1,7 +1,8 @@
 //! `cargo xtask bench mead`: the costs of MEAD with exactly the settings of
-//! `configs/defaults.toml` (the crates' defaults) — the wall-clock of one 50k-frame run,
-//! optimizer steps/s, planner decisions/s, and the compiled plain-Rust model against burn
-//! inference, measured in this process.
+//! `configs/defaults.toml` (the crates' defaults) — the wall-clock of one 50k-frame run and
+//! its shares of exploring, fitting and evaluating, optimizer steps/s against the machine's
+//! matrix-product speed on the same shapes, planner decisions/s, and the compiled plain-Rust
+//! model against burn inference, measured in this process.
 
 use std::time::Instant;
 
@@ -9,9 +10,9 @@ use anyhow::{Context, Result, bail};
 use mead_abstraction::{AbstractState, Behaviour, SuccessModel};
 use mead_agents::build_agent;
 use mead_envs::TaskOptions;
-use mead_experiments::{Existing, ExperimentConfig, RunOptions, run_seed};
+use mead_experiments::{Existing, ExperimentConfig, RunOptions, TimingLine, read_timing, run_seed};
 use mead_planners::{Mcts, plan_to_goal};
-use mead_world_model::AttentionModel;
+use mead_world_model::{AttentionModel, gemm_seconds};
 
 /// The task the benchmark runs on.
 const TASK: &str = "minihack/freeze-wand";
@@ -117,16 +118,32 @@ pub fn run(o: &Options) -> Result<()> {
     );
 
     // Optimizer steps/s: a paper fit (weights reset, at least 2500 steps of the pair-table
-    // form, batches of up to 2048 pairs) on the data, then `o.steps` more steps timed alone.
+    // form, batches of up to 2048 pairs) on the data, then `o.steps` more steps timed alone,
+    // in blocks alternating with the step's matrix products timed as plain matmuls (the
+    // ceiling), and the plain form's products, so that both see the same load.
     let mut model = AttentionModel::new(
         model_config.clone(),
         abmdp.attributes().len(),
         model_config.text_embedder(),
     )?;
     let fit = model.fit(&stats, &describe, 1)?;
+    let shape = model.step_shape(&stats);
+    let (gemms, plain_gemms) = (shape.gemms(), shape.plain_form_gemms());
+    let blocks = 5.min(o.steps);
+    let (mut step_s, mut ceiling_s, mut plain_s) = (Vec::new(), Vec::new(), Vec::new());
     let t = Instant::now();
-    let report = model.train_steps(&stats, &describe, o.steps, 3)?;
-    let steps_per_s = per_second(report.steps, t);
+    let mut timed = 0;
+    for b in 0..blocks {
+        let steps = o.steps / blocks + usize::from(b < o.steps % blocks);
+        let report = model.train_steps(&stats, &describe, steps, 3 + b as u64)?;
+        timed += report.steps;
+        step_s.push(report.seconds / steps as f64);
+        ceiling_s.push(gemm_seconds(&gemms, 10));
+        plain_s.push(gemm_seconds(&plain_gemms, 10));
+    }
+    let steps_per_s = timed as f64 / t.elapsed().as_secs_f64();
+    let vocabulary = model.vocabulary().len();
+    let (step, ceiling, plain) = (median(step_s), median(ceiling_s), median(plain_s));
 
     // Inference: burn's direct forward against the compiled tables, on the data's states.
     let states: Vec<AbstractState> = {
@@ -197,14 +214,29 @@ pub fn run(o: &Options) -> Result<()> {
     let dijkstra_per_s = per_second(plans, t);
 
     println!(
-        "fit: {} steps to accuracy {:.3} in {:.1}s; optimizer {steps_per_s:.1} steps/s ({} more steps, batch {} of {} pairs, vocabulary {} rows)",
+        "fit: {} steps to accuracy {:.3} in {:.1}s; optimizer {steps_per_s:.1} steps/s ({timed} more steps, batch {} of {} pairs, vocabulary {vocabulary} rows, {} slots)",
         fit.steps,
         fit.accuracy,
         fit.seconds,
-        report.steps,
-        stats.len().min(model_config.max_batch),
+        shape.batch,
         stats.len(),
-        report.vocabulary
+        shape.slots
+    );
+    let flops = shape.flops();
+    println!(
+        "optimizer step {:.2} ms, {:.2} GFLOP/s = {:.0}% of the same-run GEMM ceiling\n  counted {:.1} MFLOP a step ({:.1} in matrix products, {:.2} pairs, {:.2} Adam); the plain form's products {:.1} MFLOP\n  ceiling: the step's {} products as plain burn matmuls {:.2} ms = {:.2} GFLOP/s; the plain form's ([V,d_in]x[d_in,H], [V,H]x[H,d_k] x3, [V,d_k]x[d_k,V], ...) {:.2} GFLOP/s (medians of {blocks} blocks)",
+        step * 1e3,
+        flops.total() / step / 1e9,
+        100.0 * (flops.total() / step) / (flops.gemm / ceiling),
+        flops.total() / 1e6,
+        flops.gemm / 1e6,
+        flops.pairs / 1e6,
+        flops.optimizer / 1e6,
+        shape.plain_form_flops() / 1e6,
+        gemms.len(),
+        ceiling * 1e3,
+        flops.gemm / ceiling / 1e9,
+        shape.plain_form_flops() / plain / 1e9
     );
     println!(
         "inference, one state x {mean_candidates:.0} candidate behaviours: burn {:.1} us, compiled {:.2} us, ratio {:.0}x (max |diff| {max_diff:.1e})",
@@ -230,14 +262,89 @@ pub fn run(o: &Options) -> Result<()> {
         let wall = t.elapsed().as_secs_f64();
         let metrics = std::fs::read_to_string(out.join("bench/0/metrics.jsonl"))?;
         let last = metrics.lines().last().unwrap_or_default().to_owned();
+        let shares = RunShares::of(&read_timing(&out.join("bench/0"))?);
         println!(
-            "full run: {} exploration frames + {} evaluation episodes per {} frames, the defaults: {wall:.0}s wall-clock ({:.1} min)\n  last round: {last}",
+            "full run: {} exploration frames + {} evaluation episodes per {} frames, the defaults: {wall:.0}s wall-clock ({:.1} min)\n  of its {} rounds' {:.1}s: fitting {:.1}s ({:.0}%), exploring {:.1}s ({:.0}%), evaluating {:.1}s ({:.0}%)\n  last round: {last}",
             o.run_frames,
             config.agents.agent.eval_episodes,
             config.agents.agent.frames_per_round,
-            wall / 60.0
+            wall / 60.0,
+            shares.rounds,
+            shares.total,
+            shares.fit,
+            shares.percent(shares.fit),
+            shares.explore,
+            shares.percent(shares.explore),
+            shares.evaluate,
+            shares.percent(shares.evaluate),
         );
         let _ = std::fs::remove_dir_all(&out);
     }
     Ok(())
+}
+
+/// The median of `values` (the upper one of an even count); NaN if empty.
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// A run's seconds by activity, summed over the rounds of its `timing.jsonl`.
+#[derive(Debug, PartialEq)]
+struct RunShares {
+    rounds: usize,
+    /// `round_seconds`, the rounds' wall-clock.
+    total: f64,
+    explore: f64,
+    fit: f64,
+    evaluate: f64,
+}
+
+impl RunShares {
+    /// Sums the rounds' lines.
+    fn of(timing: &[TimingLine]) -> Self {
+        let sum = |f: fn(&TimingLine) -> f64| timing.iter().map(f).sum();
+        Self {
+            rounds: timing.len(),
+            total: sum(|t| t.round_seconds),
+            explore: sum(|t| t.explore_seconds),
+            fit: sum(|t| t.fit_seconds),
+            evaluate: sum(|t| t.eval_seconds),
+        }
+    }
+
+    /// `seconds` as a percentage of the rounds' total.
+    fn percent(&self, seconds: f64) -> f64 {
+        100.0 * seconds / self.total
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timing_lines_sum_by_activity() {
+        let line = |round, total, explore, fit, eval| TimingLine {
+            round,
+            round_seconds: total,
+            wall_seconds: total,
+            explore_seconds: explore,
+            fit_seconds: fit,
+            eval_seconds: eval,
+        };
+        let s = RunShares::of(&[line(1, 10.0, 2.0, 7.0, 1.0), line(2, 30.0, 3.0, 25.5, 1.5)]);
+        assert_eq!(
+            s,
+            RunShares {
+                rounds: 2,
+                total: 40.0,
+                explore: 5.0,
+                fit: 32.5,
+                evaluate: 2.5
+            }
+        );
+        assert_eq!(s.percent(s.fit), 81.25);
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+    }
 }

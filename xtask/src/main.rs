@@ -10,8 +10,9 @@
 //! - `report <runs/name> ... [--cut] [--markdown]`: final success (mean ± 95% CI), frames to
 //!   0.8 and 0.9, and the commit each experiment ran.
 //! - `bench mead [--run-frames N] [--data-frames N] [--steps N]`: MEAD's costs with the
-//!   paper's settings (optimizer steps/s, planner decisions/s, compiled vs burn inference,
-//!   one 50k-frame run).
+//!   paper's settings (optimizer steps/s and GFLOP/s against the same-run GEMM ceiling,
+//!   planner decisions/s, compiled vs burn inference, one 50k-frame run and its shares of
+//!   fitting, exploring and evaluating).
 //! - `bench envs [--steps N] [--resets N] [--real-steps N] [--real-resets N] [--no-real]`:
 //!   steps/s and resets/s of every lite MiniHack task under a uniform random policy and under
 //!   the scripted expert, next to the real game (lite/real ratios) when `nle` and `minihack`
@@ -57,9 +58,11 @@ commands:
       rounds is refused unless --cut (every curve cut to the shortest seed, marked cut);
       --markdown prints docs-ready rows
   bench mead [--run-frames N] [--data-frames N] [--steps N]
-      MEAD's costs on Freeze-Wand with the settings of configs/defaults.toml: optimizer steps/s, planner
-      decisions/s, compiled model against burn inference, and the wall-clock of one
-      50k-frame run (--run-frames 0 skips it)
+      MEAD's costs on Freeze-Wand with the settings of configs/defaults.toml: optimizer
+      steps/s, the step's counted GFLOP/s against plain matmuls of its shapes timed in the
+      same run, planner decisions/s, compiled model against burn inference, and the
+      wall-clock of one 50k-frame run with its shares of fitting, exploring and evaluating
+      (--run-frames 0 skips it)
   bench envs [--steps N] [--resets N] [--real-steps N] [--real-resets N] [--no-real]
       throughput of every lite MiniHack task (random policy, resets, expert), next to the
       real game when `nle` and `minihack` are importable (set MEAD_PYTHON to pick a Python),

@@ -33,6 +33,7 @@ mod plot;
 mod provenance;
 mod report;
 mod run;
+mod timing;
 
 pub use behaviours::{
     BEHAVIOUR_CURVE_FILE, BEHAVIOUR_CURVE_HEADER, BEHAVIOUR_KINDS_FILE, BEHAVIOUR_POLICY_DIR,
@@ -51,3 +52,4 @@ pub use report::{Summary, report_markdown, report_table, summarize};
 pub use run::{
     CURVE_FILE, MetricsLine, RunOptions, read_curve, run_experiment, run_seed, write_learning_curve,
 };
+pub use timing::{TimingLine, read_timing};

@@ -15,6 +15,7 @@ use crate::folder::{Existing, METRICS_FILE, RunFolder};
 use crate::graph::write_world_graph;
 use crate::plot::{Curve, learning_curve_svg};
 use crate::provenance::Provenance;
+use crate::timing::TimingLine;
 
 /// The learning-curve file of an experiment, across its seeds.
 pub const CURVE_FILE: &str = "learning_curve.svg";
@@ -151,15 +152,15 @@ fn drive(
             }
         } else {
             let t = &report.seconds;
-            let timing = format!(
-                "{{\"round\":{},\"round_seconds\":{:.3},\"wall_seconds\":{:.3},\"explore_seconds\":{:.3},\"fit_seconds\":{:.3},\"eval_seconds\":{:.3}}}",
-                m.round,
-                round_start.elapsed().as_secs_f64(),
-                started.elapsed().as_secs_f64(),
-                t.explore,
-                t.fit,
-                t.evaluate
-            );
+            let timing = TimingLine {
+                round: m.round,
+                round_seconds: round_start.elapsed().as_secs_f64(),
+                wall_seconds: started.elapsed().as_secs_f64(),
+                explore_seconds: t.explore,
+                fit_seconds: t.fit,
+                eval_seconds: t.evaluate,
+            }
+            .to_json();
             let mut rows = String::new();
             for (i, e) in report.episodes.iter().enumerate() {
                 rows.push_str(&format!(

@@ -1,21 +1,26 @@
 //! The discriminative attention model f_θ(X, b) and its fitting loop (paper §3.1, App.
 //! "Model Fitting", Algorithm 1, and "Model Architecture").
 
+use std::collections::HashSet;
 use std::fmt;
 use std::sync::{Arc, OnceLock};
 
 use burn::module::Module;
-use burn::optim::{AdamConfig, ModuleOptimizer};
 use burn::tensor::{Device, Tensor, TensorData};
 use mead_abstraction::embedding::item_features;
-use mead_abstraction::{AbstractState, Behaviour, Identity, IdentityEmbedder, Item};
+use mead_abstraction::{
+    AbstractState, Behaviour, Identity, IdentityEmbedder, Item, TransitionStats,
+};
 
+use crate::adam::Adam;
 #[cfg(test)]
 use crate::dataset::TrainingSet;
 use crate::dense::Weights;
 use crate::net::{AttentionNet, DirectBatch};
 use crate::vocab::fresh_identity_vector;
-use crate::{AttentionConfig, CompiledModel, IdentityEmbeddingKind, Vocabulary, WorldModelError};
+use crate::{
+    AttentionConfig, CompiledModel, IdentityEmbeddingKind, StepShape, Vocabulary, WorldModelError,
+};
 
 /// The paper's world model: a small key-query attention network over the item set that
 /// predicts the probability that behaviour b succeeds from abstract state X.
@@ -26,7 +31,11 @@ use crate::{AttentionConfig, CompiledModel, IdentityEmbeddingKind, Vocabulary, W
 /// and a linear layer gives the logit. Training runs on burn's Flex CPU backend in the
 /// "pair-table" form, exact and much faster than the direct form: per step the network runs on
 /// the V vocabulary rows only, S = QKᵀ/√d_k is a V × V table, and each (X, b) pair gathers
-/// scalars from it.
+/// scalars from it. The step is factored further, exactly (only the floating-point order
+/// differs): the first layer runs on the distinct identities and attributes, S comes from a
+/// (d_hidden + 1)² middle matrix instead of two V × d_k projections, the pairs' gathers,
+/// softmax and loss run on the host in one pass with their gradient fed back into burn's
+/// autodiff, and Adam runs fused on the host (burn's update, operation for operation).
 ///
 /// For planning, [`compile`](Self::compile) the fitted model into a [`CompiledModel`], which
 /// answers in microseconds without burn. For benchmarks, [`train_steps`](Self::train_steps)
@@ -41,7 +50,7 @@ pub struct AttentionModel {
     /// The training device: Flex with autodiff.
     device: Device,
     net: AttentionNet,
-    optimizer: ModuleOptimizer,
+    optimizer: Adam,
     init_seed: u64,
     /// The inference copy (`valid()`, plain device), made once per change of the weights.
     inference: OnceLock<Inference>,
@@ -101,7 +110,7 @@ impl AttentionModel {
         let device = Device::flex().autodiff();
         let weights = Weights::init(&config, init_seed, table_identities(&vocabulary));
         let net = AttentionNet::from_weights(&weights, config.identity_dim, &device);
-        let optimizer = adam(&config);
+        let optimizer = Adam::new(&config);
         Self {
             config,
             embedder,
@@ -134,6 +143,39 @@ impl AttentionModel {
         self.init_seed
     }
 
+    /// The sizes of one optimizer step on `stats` (for cost accounting, see [`StepShape`]):
+    /// the vocabulary with `stats`' new identities added, batches of up to `max_batch` pairs,
+    /// slots for the longest state.
+    pub fn step_shape(&self, stats: &TransitionStats) -> StepShape {
+        let mut known = self.vocabulary.identities().to_vec();
+        let mut seen: HashSet<Identity> = known.iter().copied().collect();
+        for e in stats.entries() {
+            let items = e.state.items().iter().map(|x| x.identity);
+            for id in items.chain(e.behaviour.changes().map(|c| c.item.identity)) {
+                if seen.insert(id) {
+                    known.push(id);
+                }
+            }
+        }
+        let slots = stats
+            .entries()
+            .iter()
+            .map(|e| e.state.len())
+            .max()
+            .unwrap_or(0);
+        StepShape {
+            identities: known.len(),
+            attributes: self.vocabulary.num_attributes(),
+            identity_dim: self.config.identity_dim,
+            d_hidden: self.config.d_hidden,
+            d_k: self.config.d_k,
+            batch: stats.len().min(self.config.max_batch),
+            slots: slots.max(1),
+            trainable_identities: self.config.identity_embedding
+                == IdentityEmbeddingKind::TrainableRandom,
+        }
+    }
+
     /// The number of trainable scalars.
     pub fn num_params(&self) -> usize {
         self.net.num_params()
@@ -144,7 +186,7 @@ impl AttentionModel {
     pub fn reset(&mut self, init_seed: u64) {
         let weights = Weights::init(&self.config, init_seed, table_identities(&self.vocabulary));
         self.net = AttentionNet::from_weights(&weights, self.config.identity_dim, &self.device);
-        self.optimizer = adam(&self.config);
+        self.optimizer = Adam::new(&self.config);
         self.init_seed = init_seed;
         self.inference = OnceLock::new();
     }
@@ -250,9 +292,10 @@ impl AttentionModel {
         &self.net
     }
 
-    /// Replaces the network (after loading).
+    /// Replaces the network (after loading), with a fresh optimizer.
     pub(crate) fn set_net(&mut self, net: AttentionNet) {
         self.net = net;
+        self.optimizer = Adam::new(&self.config);
         self.inference = OnceLock::new();
     }
 
@@ -320,9 +363,11 @@ fn table_identities(vocabulary: &Vocabulary) -> Option<&[Identity]> {
         .then(|| vocabulary.identities())
 }
 
-/// Adam with the config's betas and ε (burn's default ε is 1e-5, the paper's 1e-8).
-fn adam(config: &AttentionConfig) -> ModuleOptimizer {
-    AdamConfig::new()
+/// burn's Adam with the config's betas and ε (burn's default ε is 1e-5, the paper's 1e-8): the
+/// optimizer of the reference steps in the tests.
+#[cfg(test)]
+pub(crate) fn burn_adam(config: &AttentionConfig) -> burn::optim::ModuleOptimizer {
+    burn::optim::AdamConfig::new()
         .with_beta_1(config.adam_betas.0 as f32)
         .with_beta_2(config.adam_betas.1 as f32)
         .with_epsilon(config.adam_eps as f32)

@@ -1,11 +1,13 @@
 //! The training set: every unique (X, b) pair of the statistics with its target ρ(X, b), in
 //! vocabulary rows, and the uniform sampler of batches.
 
+#[cfg(test)]
 use burn::tensor::{Device, Tensor, TensorData};
 use mead_abstraction::rng::{ComponentRng, below};
 use mead_abstraction::{AbstractState, Behaviour, TransitionStats};
 
 use crate::Vocabulary;
+#[cfg(test)]
 use crate::net::{PairBatch, SecondQuery};
 
 /// The unique (X, b) pairs as vocabulary rows, padded to the longest state.
@@ -17,6 +19,8 @@ pub(crate) struct TrainingSet {
     pub item_rows: Vec<u32>,
     /// `[pairs × slots]`: true on padding.
     pub pad: Vec<bool>,
+    /// `[pairs]` the number of items of each state: its real slots come first, then padding.
+    pub lengths: Vec<u32>,
     /// `[pairs]` behaviour rows.
     pub behaviour_rows: Vec<u32>,
     /// `[pairs]` the second change's row of a two-item behaviour.
@@ -55,6 +59,7 @@ impl TrainingSet {
             slots,
             item_rows: Vec::new(),
             pad: Vec::new(),
+            lengths: Vec::new(),
             behaviour_rows: Vec::new(),
             second_rows: Vec::new(),
             rho: Vec::new(),
@@ -77,6 +82,8 @@ impl TrainingSet {
                     }
                 }
             }
+            set.lengths
+                .push(u32::try_from(state.len()).expect("fewer than 2³² items"));
             set.behaviour_rows.push(row(behaviour.target()));
             set.second_rows.push(behaviour.second_target().map(row));
             set.rho.push(rho);
@@ -90,7 +97,8 @@ impl TrainingSet {
     }
 
     /// The pairs `indices` as tensors on `device`, for a vocabulary of `rows` rows, with
-    /// their targets.
+    /// their targets (the plain burn form of the tests).
+    #[cfg(test)]
     pub fn batch(&self, indices: &[u32], rows: usize, device: &Device) -> (PairBatch, Vec<f32>) {
         let (size, slots) = (indices.len(), self.slots);
         let mut pair_index = Vec::with_capacity(size * slots);
@@ -123,6 +131,7 @@ impl TrainingSet {
     }
 
     /// The second changes' score indices of the pairs `indices`, when any is two-item.
+    #[cfg(test)]
     fn second_query(&self, indices: &[u32], rows: usize, device: &Device) -> Option<SecondQuery> {
         if indices
             .iter()
@@ -169,7 +178,8 @@ impl BatchSampler {
         }
     }
 
-    /// Whether every batch is the whole set (so one batch can be built once and reused).
+    /// Whether every batch is the whole set.
+    #[cfg(test)]
     pub fn is_full_batch(&self) -> bool {
         self.order.len() <= self.max_batch
     }
@@ -212,6 +222,7 @@ mod tests {
         assert_eq!((set.len(), set.slots), (2, 3));
         assert_eq!(set.item_rows, [0, 3, 3, 2, 0, 0]);
         assert_eq!(set.pad, [false, false, false, false, true, true]);
+        assert_eq!(set.lengths, [3, 1]);
         assert_eq!(set.behaviour_rows, [3, 3]);
         assert!(set.rho[0] > 0.99 && set.rho[1] < 0.01);
     }

@@ -106,6 +106,52 @@ impl Weights {
         }
     }
 
+    /// Every weight tensor, flattened, in a fixed order (each layer's weight then bias, then
+    /// the trainable table if any).
+    pub fn tensors(&self) -> Vec<&[f32]> {
+        let mut out = Vec::with_capacity(13);
+        for layer in self.layers() {
+            out.push(&layer.weight[..]);
+            out.push(&layer.bias[..]);
+        }
+        if let Some(table) = &self.identity_table {
+            out.push(&table[..]);
+        }
+        out
+    }
+
+    /// [`tensors`](Self::tensors), mutable.
+    pub fn tensors_mut(&mut self) -> Vec<&mut [f32]> {
+        let mut out = Vec::with_capacity(13);
+        for layer in [
+            &mut self.enc1,
+            &mut self.enc2,
+            &mut self.key,
+            &mut self.query,
+            &mut self.value,
+            &mut self.out,
+        ] {
+            out.push(&mut layer.weight[..]);
+            out.push(&mut layer.bias[..]);
+        }
+        if let Some(table) = &mut self.identity_table {
+            out.push(&mut table[..]);
+        }
+        out
+    }
+
+    /// The layers in [`tensors`](Self::tensors) order.
+    fn layers(&self) -> [&Dense; 6] {
+        [
+            &self.enc1,
+            &self.enc2,
+            &self.key,
+            &self.query,
+            &self.value,
+            &self.out,
+        ]
+    }
+
     /// d_k, the width of keys, queries and values.
     pub fn d_k(&self) -> usize {
         self.key.d_out

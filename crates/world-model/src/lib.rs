@@ -48,15 +48,18 @@
 //! # Ok::<(), mead_world_model::WorldModelError>(())
 //! ```
 
+mod adam;
 mod attention;
 mod compiled;
 mod config;
+mod cost;
 mod dataset;
 mod dense;
 mod error;
 mod init;
 mod net;
 mod nonparametric;
+mod pair_loss;
 mod persist;
 mod progress;
 mod report;
@@ -68,6 +71,7 @@ mod testing;
 pub use attention::AttentionModel;
 pub use compiled::{CompiledModel, Describer};
 pub use config::{AttentionConfig, IdentityEmbeddingKind};
+pub use cost::{Gemm, StepFlops, StepShape, gemm_seconds};
 pub use error::WorldModelError;
 pub use init::random_identity_vector;
 pub use nonparametric::NonParametric;

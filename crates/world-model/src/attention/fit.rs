@@ -3,28 +3,52 @@
 use std::sync::OnceLock;
 use std::time::Instant;
 
+#[cfg(test)]
 use burn::optim::GradientsParams;
+#[cfg(test)]
+use burn::tensor::Device;
+#[cfg(test)]
 use burn::tensor::activation::log_sigmoid;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Tensor, TensorData};
 use mead_abstraction::embedding::attribute_one_hot;
 use mead_abstraction::rng::{ComponentRng, component_rng};
-use mead_abstraction::{Identity, TransitionStats};
+use mead_abstraction::{Attribute, Identity, TransitionStats};
 use rand_chacha::rand_core::Rng;
 
-use super::{AttentionModel, to_vec};
+use super::AttentionModel;
+#[cfg(test)]
+use super::to_vec;
 use crate::dataset::{BatchSampler, TrainingSet};
+use crate::dense::Weights;
 use crate::init::{init_seeds, random_identity_vector};
+use crate::net::{AttentionNet, PairTables, VocabParts};
+#[cfg(test)]
 use crate::net::{PairBatch, VocabInputs};
+use crate::pair_loss::PairLoss;
 use crate::progress::RunningAccuracy;
 use crate::{AttentionConfig, FitReport, IdentityEmbeddingKind, WorldModelError};
 
-/// One fit's training data as tensors, plus the batch sampler.
+/// One fit's training data, the constant parts of the network's input, the batch sampler and
+/// the host buffers of the pair-table loss.
 struct Session {
-    inputs: VocabInputs,
+    parts: VocabParts,
     data: TrainingSet,
     sampler: BatchSampler,
-    /// The whole set as one batch, when it fits in `max_batch` (built once).
-    full_batch: Option<(PairBatch, Tensor<1>, Vec<f32>)>,
+    loss: PairLoss,
+    /// The network's weights on the host as the last step left them (`None`: read them from
+    /// the network, after a reset).
+    weights: Option<Weights>,
+    /// Set: steps run the plain burn form with burn's Adam instead (the reference of the
+    /// tests).
+    #[cfg(test)]
+    reference: Option<Reference>,
+}
+
+/// The plain burn form's inputs and optimizer.
+#[cfg(test)]
+struct Reference {
+    inputs: VocabInputs,
+    optimizer: burn::optim::ModuleOptimizer,
 }
 
 impl AttentionModel {
@@ -100,13 +124,7 @@ impl AttentionModel {
         }
         let data = self.prepare(stats, describe)?;
         let mut session = self.session(data, seed);
-        let mut running = RunningAccuracy::new(&self.config);
-        let mut loss = f64::NAN;
-        for _ in 0..steps {
-            let (batch_loss, batch_accuracy) = self.step(&mut session);
-            loss = batch_loss;
-            running.observe(batch_accuracy);
-        }
+        let (loss, running) = self.run_steps(&mut session, steps);
         Ok(FitReport {
             steps,
             resets: 0,
@@ -117,6 +135,37 @@ impl AttentionModel {
             vocabulary: self.vocabulary.len(),
             seconds: start.elapsed().as_secs_f64(),
         })
+    }
+
+    /// `steps` optimizer steps of `session`: the last batch's loss and the running accuracy.
+    fn run_steps(&mut self, session: &mut Session, steps: usize) -> (f64, RunningAccuracy) {
+        let mut running = RunningAccuracy::new(&self.config);
+        let mut loss = f64::NAN;
+        for _ in 0..steps {
+            let (batch_loss, batch_accuracy) = self.step(session);
+            loss = batch_loss;
+            running.observe(batch_accuracy);
+        }
+        (loss, running)
+    }
+
+    /// [`train_steps`](Self::train_steps) in the plain burn form with burn's Adam (the
+    /// reference of the tests): the last batch's loss.
+    #[cfg(test)]
+    fn reference_train_steps(
+        &mut self,
+        stats: &TransitionStats,
+        describe: &dyn Fn(Identity) -> String,
+        steps: usize,
+        seed: u64,
+    ) -> f64 {
+        let data = self.prepare(stats, describe).expect("valid test data");
+        let mut session = self.session(data, seed);
+        session.reference = Some(Reference {
+            inputs: self.vocab_inputs(&self.device),
+            optimizer: super::burn_adam(&self.config),
+        });
+        self.run_steps(&mut session, steps).0
     }
 
     /// Grows the vocabulary (and the trainable table) to cover `stats`, and lays out the data.
@@ -154,54 +203,139 @@ impl AttentionModel {
             self.config.max_batch,
             component_rng(seed, "world-model/batches"),
         );
-        let full_batch = sampler.is_full_batch().then(|| {
-            let indices: Vec<u32> = (0..data.len() as u32).collect();
-            self.batch_tensors(&data, &indices)
-        });
         Session {
-            inputs: self.vocab_inputs(&self.device),
+            parts: self.vocab_parts(),
             data,
             sampler,
-            full_batch,
+            loss: PairLoss::default(),
+            weights: None,
+            #[cfg(test)]
+            reference: None,
         }
-    }
-
-    /// The pairs `indices` as a pair-table batch on the training device, with targets.
-    fn batch_tensors(
-        &self,
-        data: &TrainingSet,
-        indices: &[u32],
-    ) -> (PairBatch, Tensor<1>, Vec<f32>) {
-        let (batch, rho) = data.batch(indices, self.vocabulary.len(), &self.device);
-        let rho_tensor = Tensor::from_data(TensorData::new(rho.clone(), [rho.len()]), &self.device);
-        (batch, rho_tensor, rho)
     }
 
     /// One Adam step on one batch; returns the batch's (loss, accuracy).
     fn step(&mut self, session: &mut Session) -> (f64, f64) {
-        let sampled;
-        let (batch, rho, rho_host) = match &session.full_batch {
-            Some(full) => full,
-            None => {
-                let indices = session.sampler.next_batch().to_vec();
-                sampled = self.batch_tensors(&session.data, &indices);
-                &sampled
+        #[cfg(test)]
+        if session.reference.is_some() {
+            return self.reference_step(session);
+        }
+        let indices = session.sampler.next_batch();
+        let surrogate =
+            self.surrogate_loss(&session.parts, &session.data, indices, &mut session.loss);
+        let grads = self.net.gradients(&mut surrogate.backward());
+        let mut weights = session.weights.take().unwrap_or_else(|| self.net.weights());
+        self.optimizer
+            .step(self.config.learning_rate, &mut weights, &grads);
+        self.net = AttentionNet::from_weights(&weights, self.config.identity_dim, &self.device);
+        session.weights = Some(weights);
+        self.inference = OnceLock::new();
+        batch_loss_and_accuracy(&session.loss.logits, &session.loss.targets)
+    }
+
+    /// The factored pair tables on the graph, the batch's loss and its gradient with respect
+    /// to the tables on the host (into `loss`), and the linear surrogate of the tables whose
+    /// gradient with respect to every weight is the loss's (see [`crate::pair_loss`]).
+    fn surrogate_loss(
+        &self,
+        parts: &VocabParts,
+        data: &TrainingSet,
+        indices: &[u32],
+        loss: &mut PairLoss,
+    ) -> Tensor<1> {
+        let rows = self.vocabulary.len();
+        let PairTables { s, vs, bias } = self.net.pair_tables(parts);
+        let (s_host, vs_host) = (host(s.clone()), host(vs.clone()));
+        let bias_host = host(bias.clone())[0];
+        loss.compute(data, indices, rows, (&s_host, &vs_host, bias_host));
+        let grad_s = Tensor::<2>::from_data(
+            TensorData::new(loss.grad_s.clone(), [rows, rows]),
+            &self.device,
+        );
+        let grad_vs =
+            Tensor::<1>::from_data(TensorData::new(loss.grad_vs.clone(), [rows]), &self.device);
+        (s * grad_s).sum() + (vs * grad_vs).sum() + bias.mul_scalar(loss.grad_bias)
+    }
+
+    /// The constant parts of the vocabulary rows' inputs (frozen text embeddings, tiled
+    /// attribute one-hots, and the 0/1 matrix that spreads them over the rows) on the training
+    /// device.
+    fn vocab_parts(&self) -> VocabParts {
+        let v = &self.vocabulary;
+        let (n, dim, attrs) = (v.num_identities(), v.identity_dim(), v.num_attributes());
+        let frozen = self.config.identity_embedding == IdentityEmbeddingKind::FrozenText;
+        let mut distinct = Vec::with_capacity((n + attrs) * 2 * dim);
+        if frozen {
+            for i in 0..n {
+                distinct.extend_from_slice(
+                    v.text_vector(i)
+                        .expect("frozen-text identities have a vector"),
+                );
+                distinct.resize(distinct.len() + dim, 0.0);
             }
-        };
-        let (s, vs) = self.net.tables(self.net.vocab_features(&session.inputs));
-        let z = self.net.pair_logits(s, vs, batch);
-        // BCE with logits on soft targets: (1 − ρ)·z − log σ(z).
-        let loss = (rho.clone().neg().add_scalar(1.0) * z.clone() - log_sigmoid(z.clone())).mean();
-        let logits = to_vec(z);
+        }
+        for a in 0..attrs {
+            let a = u8::try_from(a).expect("at most 256 attributes");
+            distinct.resize(distinct.len() + dim, 0.0);
+            distinct.extend(attribute_one_hot(Attribute(a), attrs, dim));
+        }
+        let distinct_rows = distinct.len() / (2 * dim);
+        let rows = v.len();
+        let columns = n + attrs;
+        let mut spread = vec![0.0f32; rows * columns];
+        for r in 0..rows {
+            spread[r * columns + r / attrs] = 1.0;
+            spread[r * columns + n + r % attrs] = 1.0;
+        }
+        let device = &self.device;
+        VocabParts {
+            distinct: Tensor::from_data(
+                TensorData::new(distinct, [distinct_rows, 2 * dim]),
+                device,
+            ),
+            table_padding: (!frozen).then(|| Tensor::zeros([n, dim], device)),
+            spread: Tensor::from_data(TensorData::new(spread, [rows, columns]), device),
+            num_identities: n,
+        }
+    }
+
+    /// The plain burn form's step (the reference): the pair-table batch built as tensors,
+    /// gathers, softmax and BCE on the graph.
+    #[cfg(test)]
+    fn reference_step(&mut self, session: &mut Session) -> (f64, f64) {
+        let indices = session.sampler.next_batch().to_vec();
+        let reference = session.reference.as_mut().expect("a reference session");
+        let (loss, logits, rho) = self.reference_loss(&reference.inputs, &session.data, &indices);
         let grads = GradientsParams::from_grads(loss.backward(), &self.net);
-        self.net = self
+        self.net = reference
             .optimizer
             .step(self.config.learning_rate, self.net.clone(), grads);
         self.inference = OnceLock::new();
-        batch_loss_and_accuracy(&logits, rho_host)
+        batch_loss_and_accuracy(&logits, &rho)
     }
 
-    /// The vocabulary rows' inputs as the pair-table forward takes them, on `device`.
+    /// The plain burn form's mean BCE of the pairs `indices` on the graph, with the logits
+    /// and targets.
+    #[cfg(test)]
+    fn reference_loss(
+        &self,
+        inputs: &VocabInputs,
+        data: &TrainingSet,
+        indices: &[u32],
+    ) -> (Tensor<1>, Vec<f32>, Vec<f32>) {
+        let (batch, rho): (PairBatch, Vec<f32>) =
+            data.batch(indices, self.vocabulary.len(), &self.device);
+        let rho_tensor =
+            Tensor::<1>::from_data(TensorData::new(rho.clone(), [rho.len()]), &self.device);
+        let (s, vs) = self.net.tables(self.net.vocab_features(inputs));
+        let z = self.net.pair_logits(s, vs, &batch);
+        // BCE with logits on soft targets: (1 − ρ)·z − log σ(z).
+        let loss = (rho_tensor.neg().add_scalar(1.0) * z.clone() - log_sigmoid(z.clone())).mean();
+        (loss, to_vec(z), rho)
+    }
+
+    /// The vocabulary rows' inputs as the plain pair-table forward takes them, on `device`.
+    #[cfg(test)]
     pub(super) fn vocab_inputs(&self, device: &Device) -> VocabInputs {
         let v = &self.vocabulary;
         let (rows, dim, attrs) = (v.len(), v.identity_dim(), v.num_attributes());
@@ -233,6 +367,13 @@ impl AttentionModel {
     }
 }
 
+/// The values of a tensor on the host.
+fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data()
+        .try_into_vec::<f32>()
+        .expect("the model's tensors are f32")
+}
+
 /// The two moves of the fit loop on a model, apart from the loop itself, so that the loop's
 /// stopping and reset rules can be tested on scripted batch accuracies.
 trait Trainer {
@@ -256,6 +397,7 @@ impl Trainer for ModelTrainer<'_> {
 
     fn reset(&mut self) {
         self.model.reset(self.init_seeds.next_u64());
+        self.session.weights = None;
     }
 }
 
@@ -326,8 +468,8 @@ mod tests {
     use crate::AttentionConfig;
     use crate::attention::sigmoid;
     use crate::testing::{
-        DOOR, IN_INVENTORY, IN_WORLD, KEY, NUM_ATTRIBUTES, PLAYER, USED, describe, rule,
-        rule_stats, small_config,
+        DOOR, IN_INVENTORY, IN_WORLD, KEY, NUM_ATTRIBUTES, PLAYER, USED, describe, random_pairs,
+        rule, rule_stats, small_config, with_second_changes,
     };
     use mead_abstraction::{AbstractState, Behaviour, HashedTextEmbedder, Item, SuccessModel};
 
@@ -503,6 +645,155 @@ mod tests {
         assert_eq!((report.steps, report.resets), (25, 0));
         assert!(report.loss.is_finite());
         assert_ne!(before, m.logits(&pairs, &describe));
+    }
+
+    /// Random pairs over seven identities, every other behaviour two-item, with mixed
+    /// outcomes; a model of kind `kind` with `max_batch`, at the paper's sizes or (`small`)
+    /// at identity width 64 and d_k 128 < d_hidden + 1.
+    fn reference_setup(
+        kind: IdentityEmbeddingKind,
+        max_batch: usize,
+        small: bool,
+    ) -> (AttentionModel, TransitionStats) {
+        let ids = [1, 2, 3, 4, 5, 6, 7];
+        let pairs = with_second_changes(2, random_pairs(1, 300, &ids, 12), &ids);
+        let mut stats = TransitionStats::new();
+        for (i, (x, b)) in pairs.iter().enumerate() {
+            stats.record(x, b, i % 3 == 0);
+            if i % 5 == 0 {
+                stats.record(x, b, true);
+            }
+        }
+        let paper = AttentionConfig::default();
+        let config = AttentionConfig {
+            identity_embedding: kind,
+            max_batch,
+            identity_dim: if small { 64 } else { paper.identity_dim },
+            d_k: if small { 128 } else { paper.d_k },
+            ..paper
+        };
+        (model(config), stats)
+    }
+
+    fn max_diff(a: &[f32], b: &[f32]) -> f32 {
+        assert_eq!(a.len(), b.len());
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f32::max)
+    }
+
+    #[test]
+    fn the_fast_step_has_the_plain_forms_loss_and_gradients() {
+        for (kind, small) in [
+            (IdentityEmbeddingKind::FrozenText, false),
+            (IdentityEmbeddingKind::TrainableRandom, false),
+            (IdentityEmbeddingKind::FrozenText, true),
+        ] {
+            let (mut m, stats) = reference_setup(kind, 2048, small);
+            let data = m.prepare(&stats, &describe).unwrap();
+            m.reset(7);
+            // A few steps first, so that the weights are not the initial ones.
+            let mut session = m.session(data.clone(), 0);
+            m.run_steps(&mut session, 5);
+            let all: Vec<u32> = (0..data.len() as u32).collect();
+            for indices in [&all[..], &all[..97]] {
+                let inputs = m.vocab_inputs(&m.device);
+                let (loss, logits, rho) = m.reference_loss(&inputs, &data, indices);
+                let reference_loss = batch_loss_and_accuracy(&logits, &rho).0;
+                let device_loss = f64::from(to_vec(loss.clone())[0]);
+                let reference = m.net.gradients(&mut loss.backward());
+                let mut pair_loss = PairLoss::default();
+                let parts = m.vocab_parts();
+                let surrogate = m.surrogate_loss(&parts, &data, indices, &mut pair_loss);
+                let fast = m.net.gradients(&mut surrogate.backward());
+                let fast_loss = batch_loss_and_accuracy(&pair_loss.logits, &pair_loss.targets).0;
+                assert!(
+                    (fast_loss - reference_loss).abs() < 1e-5
+                        && (fast_loss - device_loss).abs() < 1e-5,
+                    "{kind:?}: loss {fast_loss} vs {reference_loss} ({device_loss} on the device)"
+                );
+                assert_eq!(pair_loss.targets, rho);
+                assert!(max_diff(&pair_loss.logits, &logits) < 1e-5);
+                let (r, f) = (reference.tensors(), fast.tensors());
+                assert_eq!(r.len(), f.len());
+                assert_eq!(
+                    r.len(),
+                    if kind == IdentityEmbeddingKind::TrainableRandom {
+                        13
+                    } else {
+                        12
+                    }
+                );
+                for (i, (r, f)) in r.iter().zip(&f).enumerate() {
+                    let diff = max_diff(r, f);
+                    let scale = r.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+                    assert!(
+                        diff < 1e-5,
+                        "{kind:?}: weight tensor {i}: max |Δgrad| = {diff}"
+                    );
+                    // Every tensor has a gradient except the key bias, to which the softmax is
+                    // blind (it shifts all of a behaviour's scores alike).
+                    if i != 5 {
+                        assert!(scale > 1e-5, "{kind:?}: weight tensor {i} has no gradient");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_short_fit_gives_the_plain_forms_logits() {
+        for kind in [
+            IdentityEmbeddingKind::FrozenText,
+            IdentityEmbeddingKind::TrainableRandom,
+        ] {
+            // Sampled batches of 64 of the ~300 pairs, and whole ones.
+            for max_batch in [64, 2048] {
+                let (mut fast, stats) = reference_setup(kind, max_batch, false);
+                let (mut plain, _) = reference_setup(kind, max_batch, false);
+                let config = AttentionConfig {
+                    learning_rate: 1e-3,
+                    ..fast.config().clone()
+                };
+                fast.config = config.clone();
+                plain.config = config;
+                fast.train_steps(&stats, &describe, 0, 0).unwrap();
+                plain.train_steps(&stats, &describe, 0, 0).unwrap();
+                fast.reset(3);
+                plain.reset(3);
+                // Ten steps: the two forms round differently, and Adam (ε = 1e-8) turns a
+                // rounding-sized gradient, like the key bias's, which is exactly zero in exact
+                // arithmetic, into a full-size step; measured, the logits agree to 4e-6 after
+                // 10 steps and 2e-5 after 20, then part (2e-2 after 50 whole batches) where
+                // attention sits near a tie.
+                let fast_loss = fast.train_steps(&stats, &describe, 10, 9).unwrap().loss;
+                let plain_loss = plain.reference_train_steps(&stats, &describe, 10, 9);
+                let pairs: Vec<_> = stats
+                    .entries()
+                    .iter()
+                    .map(|e| (&e.state, &e.behaviour))
+                    .collect();
+                let (a, b) = (
+                    fast.logits(&pairs, &describe),
+                    plain.logits(&pairs, &describe),
+                );
+                let diff = max_diff(&a, &b);
+                assert!(
+                    diff < 1e-4,
+                    "{kind:?}, batch {max_batch}: max |Δlogit| = {diff}"
+                );
+                assert!(
+                    (fast_loss - plain_loss).abs() < 1e-5,
+                    "{fast_loss} vs {plain_loss}"
+                );
+                // The fit moved the logits.
+                let mut fresh = reference_setup(kind, max_batch, false).0;
+                fresh.train_steps(&stats, &describe, 0, 0).unwrap();
+                fresh.reset(3);
+                assert!(max_diff(&a, &fresh.logits(&pairs, &describe)) > 1e-2);
+            }
+        }
     }
 
     /// Scripted batch accuracies: `before` until the first reset, then `after` (its last
