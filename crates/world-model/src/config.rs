@@ -59,6 +59,10 @@ pub struct AttentionConfig {
     pub max_steps: usize,
     /// Running accuracy that ends a fit once `min_steps` are done (paper: 0.95).
     pub target_accuracy: f64,
+    /// Whether every fit starts from fresh random weights and a fresh optimizer (the paper's
+    /// Algorithm 1: true); false continues from the last fit's weights and Adam moments, the
+    /// paper's weight-reset ablation. A local minimum resets the weights either way.
+    pub reset_before_fit: bool,
     /// Running accuracy a ← s·a + (1 − s)·(batch accuracy); this field is s (ours: 0.99, a
     /// horizon of ⌈1/(1 − s)⌉ = 100 steps). The first weights' a starts at their first
     /// batch's accuracy. After a reset a starts from no evidence: it is the bias-corrected
@@ -93,6 +97,7 @@ impl Default for AttentionConfig {
             min_steps: 2500,
             max_steps: 20_000,
             target_accuracy: 0.95,
+            reset_before_fit: true,
             accuracy_smoothing: 0.99,
             plateau_smoothing: 0.999,
             plateau_patience: 1000,

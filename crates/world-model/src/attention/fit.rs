@@ -55,7 +55,9 @@ impl AttentionModel {
     /// Fits the model to `stats` from scratch: the inner loop of the paper's Algorithm 1.
     ///
     /// New identities are first added to the vocabulary (their text from `describe`, the
-    /// object map's description). Then the weights and the optimizer are reset, and Adam
+    /// object map's description). Then the weights and the optimizer are reset (unless
+    /// [`reset_before_fit`](crate::AttentionConfig::reset_before_fit) is off: the ablation
+    /// goes on from the last fit's), and Adam
     /// minimises the mean binary cross-entropy against the soft targets ρ(X, b) on batches of
     /// up to `max_batch` unique (X, b) pairs drawn uniformly (all pairs when there are fewer).
     /// Training runs for at least `min_steps` and until the running accuracy reaches
@@ -78,7 +80,10 @@ impl AttentionModel {
         }
         let data = self.prepare(stats, describe)?;
         let mut init_seeds = init_seeds(seed);
-        self.reset(init_seeds.next_u64());
+        let first_weights = init_seeds.next_u64();
+        if self.config.reset_before_fit {
+            self.reset(first_weights);
+        }
         let session = self.session(data, seed);
         let config = self.config.clone();
         let mut trainer = ModelTrainer {
@@ -581,6 +586,46 @@ mod tests {
         assert_eq!(
             twice.logits(&pairs, &describe),
             once.logits(&pairs, &describe)
+        );
+    }
+
+    #[test]
+    fn without_the_reset_a_fit_goes_on_from_the_last() {
+        let stats = rule_stats();
+        let pairs: Vec<_> = stats
+            .entries()
+            .iter()
+            .map(|e| (&e.state, &e.behaviour))
+            .collect();
+        // One fit to the rule, then a one-step fit: from the fitted weights it keeps the
+        // rule; from fresh ones (the paper's reset) it is back at its initial guesses.
+        let one_step = |reset_before_fit| {
+            let mut m = model(AttentionConfig {
+                reset_before_fit,
+                ..small_config()
+            });
+            m.fit(&stats, &describe, 7).unwrap();
+            let fitted = m.logits(&pairs, &describe);
+            m.config.min_steps = 1;
+            m.config.max_steps = 1;
+            m.fit(&stats, &describe, 8).unwrap();
+            (fitted, m.logits(&pairs, &describe), rule_accuracy(&m))
+        };
+        let (fitted, warm, warm_accuracy) = one_step(false);
+        let (_, cold, cold_accuracy) = one_step(true);
+        assert!(
+            max_diff(&fitted, &warm) < 0.1,
+            "{}",
+            max_diff(&fitted, &warm)
+        );
+        assert!(
+            max_diff(&fitted, &cold) > 1.0,
+            "{}",
+            max_diff(&fitted, &cold)
+        );
+        assert!(
+            warm_accuracy >= 0.95 && cold_accuracy < 0.9,
+            "{warm_accuracy} {cold_accuracy}"
         );
     }
 
