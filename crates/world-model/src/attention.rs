@@ -389,7 +389,8 @@ mod fit;
 mod tests {
     use super::*;
     use crate::testing::{
-        NUM_ATTRIBUTES, describe, random_pairs, small_config, stats_of, with_second_changes,
+        NUM_ATTRIBUTES, describe, max_diff, random_pairs, small_config, stats_of,
+        with_second_changes,
     };
     use mead_abstraction::{HashedTextEmbedder, TransitionStats};
 
@@ -400,14 +401,6 @@ mod tests {
 
     fn refs(pairs: &[(AbstractState, Behaviour)]) -> Vec<(&AbstractState, &Behaviour)> {
         pairs.iter().map(|(x, b)| (x, b)).collect()
-    }
-
-    fn max_diff(a: &[f32], b: &[f32]) -> f32 {
-        assert_eq!(a.len(), b.len());
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f32::max)
     }
 
     #[test]

@@ -216,13 +216,8 @@ impl AttentionNet {
     /// The weights as plain vectors.
     pub fn weights(&self) -> Weights {
         Weights {
-            enc1: dense(&self.enc1),
-            enc2: dense(&self.enc2),
-            key: dense(&self.key),
-            query: dense(&self.query),
-            value: dense(&self.value),
-            out: dense(&self.out),
             identity_table: self.identity_table.as_ref().map(|t| read(t.val()).0),
+            ..self.per_layer(dense)
         }
     }
 
@@ -238,7 +233,7 @@ impl AttentionNet {
                 None => vec![0.0; t.dims().iter().product()],
             }
         }
-        let mut dense = |layer: &Linear| {
+        let layers = self.per_layer(|layer| {
             let [d_in, d_out] = layer.weight.dims();
             Dense {
                 d_in,
@@ -246,15 +241,24 @@ impl AttentionNet {
                 weight: take(layer.weight.val(), grads),
                 bias: take(bias_of(layer), grads),
             }
-        };
+        });
         Weights {
-            enc1: dense(&self.enc1),
-            enc2: dense(&self.enc2),
-            key: dense(&self.key),
-            query: dense(&self.query),
-            value: dense(&self.value),
-            out: dense(&self.out),
             identity_table: self.identity_table.as_ref().map(|t| take(t.val(), grads)),
+            ..layers
+        }
+    }
+
+    /// A [`Weights`] of `layer` of each layer in the network's order, without an identity
+    /// table.
+    fn per_layer(&self, mut layer: impl FnMut(&Linear) -> Dense) -> Weights {
+        Weights {
+            enc1: layer(&self.enc1),
+            enc2: layer(&self.enc2),
+            key: layer(&self.key),
+            query: layer(&self.query),
+            value: layer(&self.value),
+            out: layer(&self.out),
+            identity_table: None,
         }
     }
 

@@ -147,3 +147,12 @@ pub fn stats_of(pairs: &[(AbstractState, Behaviour)]) -> TransitionStats {
     }
     stats
 }
+
+/// The largest absolute difference between two equally long vectors.
+pub fn max_diff(a: &[f32], b: &[f32]) -> f32 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f32::max)
+}

@@ -473,8 +473,8 @@ mod tests {
     use crate::AttentionConfig;
     use crate::attention::sigmoid;
     use crate::testing::{
-        DOOR, IN_INVENTORY, IN_WORLD, KEY, NUM_ATTRIBUTES, PLAYER, USED, describe, random_pairs,
-        rule, rule_stats, small_config, with_second_changes,
+        DOOR, IN_INVENTORY, IN_WORLD, KEY, NUM_ATTRIBUTES, PLAYER, USED, describe, max_diff,
+        random_pairs, rule, rule_stats, small_config, with_second_changes,
     };
     use mead_abstraction::{AbstractState, Behaviour, HashedTextEmbedder, Item, SuccessModel};
 
@@ -718,14 +718,6 @@ mod tests {
             ..paper
         };
         (model(config), stats)
-    }
-
-    fn max_diff(a: &[f32], b: &[f32]) -> f32 {
-        assert_eq!(a.len(), b.len());
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f32::max)
     }
 
     #[test]
