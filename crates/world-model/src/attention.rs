@@ -1,7 +1,6 @@
 //! The discriminative attention model f_θ(X, b) and its fitting loop (paper §3.1, App.
 //! "Model Fitting", Algorithm 1, and "Model Architecture").
 
-use std::collections::HashSet;
 use std::fmt;
 use std::sync::{Arc, OnceLock};
 
@@ -143,20 +142,10 @@ impl AttentionModel {
         self.init_seed
     }
 
-    /// The sizes of one optimizer step on `stats` (for cost accounting, see [`StepShape`]):
-    /// the vocabulary with `stats`' new identities added, batches of up to `max_batch` pairs,
-    /// slots for the longest state.
+    /// The sizes of one optimizer step on `stats` (for cost accounting, see [`StepShape`]),
+    /// once the model has fitted or trained on them (so that its vocabulary covers them):
+    /// batches of up to `max_batch` pairs, slots for the longest state.
     pub fn step_shape(&self, stats: &TransitionStats) -> StepShape {
-        let mut known = self.vocabulary.identities().to_vec();
-        let mut seen: HashSet<Identity> = known.iter().copied().collect();
-        for e in stats.entries() {
-            let items = e.state.items().iter().map(|x| x.identity);
-            for id in items.chain(e.behaviour.changes().map(|c| c.item.identity)) {
-                if seen.insert(id) {
-                    known.push(id);
-                }
-            }
-        }
         let slots = stats
             .entries()
             .iter()
@@ -164,7 +153,7 @@ impl AttentionModel {
             .max()
             .unwrap_or(0);
         StepShape {
-            identities: known.len(),
+            identities: self.vocabulary.num_identities(),
             attributes: self.vocabulary.num_attributes(),
             identity_dim: self.config.identity_dim,
             d_hidden: self.config.d_hidden,
