@@ -214,12 +214,13 @@ pub fn run(o: &Options) -> Result<()> {
     let dijkstra_per_s = per_second(plans, t);
 
     println!(
-        "fit: {} steps to accuracy {:.3} in {:.1}s; optimizer {steps_per_s:.1} steps/s ({timed} more steps, batch {} of {} pairs, vocabulary {vocabulary} rows, {} slots)",
+        "fit: {} steps to accuracy {:.3} in {:.1}s; optimizer {steps_per_s:.1} steps/s ({timed} more steps, batch {} of {} pairs, vocabulary {vocabulary} rows of which the data uses {}, {} slots)",
         fit.steps,
         fit.accuracy,
         fit.seconds,
         shape.batch,
         stats.len(),
+        shape.rows,
         shape.slots
     );
     let flops = shape.flops();

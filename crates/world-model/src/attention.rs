@@ -12,7 +12,6 @@ use mead_abstraction::{
 };
 
 use crate::adam::Adam;
-#[cfg(test)]
 use crate::dataset::TrainingSet;
 use crate::dense::Weights;
 use crate::net::{AttentionNet, DirectBatch};
@@ -146,20 +145,17 @@ impl AttentionModel {
     /// once the model has fitted or trained on them (so that its vocabulary covers them):
     /// batches of up to `max_batch` pairs, slots for the longest state.
     pub fn step_shape(&self, stats: &TransitionStats) -> StepShape {
-        let slots = stats
-            .entries()
-            .iter()
-            .map(|e| e.state.len())
-            .max()
-            .unwrap_or(0);
+        let (data, rows) =
+            TrainingSet::from_stats(stats, &self.vocabulary, self.config.rho_epsilon).compact();
         StepShape {
             identities: self.vocabulary.num_identities(),
             attributes: self.vocabulary.num_attributes(),
+            rows: rows.len(),
+            slots: data.slots,
             identity_dim: self.config.identity_dim,
             d_hidden: self.config.d_hidden,
             d_k: self.config.d_k,
             batch: stats.len().min(self.config.max_batch),
-            slots: slots.max(1),
             trainable_identities: self.config.identity_embedding
                 == IdentityEmbeddingKind::TrainableRandom,
         }

@@ -17,6 +17,9 @@ pub struct StepShape {
     pub identities: usize,
     /// Attributes of the vocabulary.
     pub attributes: usize,
+    /// R, the vocabulary rows the data uses (its items and its behaviours' targets), the rows
+    /// of the factored step's tables; at most V.
+    pub rows: usize,
     /// Width of an identity embedding; an item vector has d_in = 2 × `identity_dim` entries.
     pub identity_dim: usize,
     /// Width of the shared MLP's layers.
@@ -91,14 +94,15 @@ impl StepShape {
     }
 
     /// Every matrix product of one factored step, forward then backward. With D = identities +
-    /// attributes distinct first-layer rows, h̃ = [h ‖ 1] (H′ = d_hidden + 1 columns):
-    /// forward Y = X_d·W₁ (`[D, d_in]·[d_in, H]`), the rows' pre-activations spread·Y
-    /// (`[V, D]·[D, H]`), the second layer, M = W̃_q·W̃_kᵀ (`[H′, d_k]·[d_k, H′]`), G = h̃·M,
-    /// S = G·h̃ᵀ (`[V, H′]·[H′, V]`), c = W̃_v·w_out and vs = h̃·c; backward both factors'
-    /// gradients of each, except the constant inputs' (spread, and X_d for frozen embeddings).
+    /// attributes distinct first-layer rows, R held rows and h̃ = [h ‖ 1] (H′ = d_hidden + 1
+    /// columns): forward Y = X_d·W₁ (`[D, d_in]·[d_in, H]`), the rows' pre-activations
+    /// spread·Y (`[R, D]·[D, H]`), the second layer, M = W̃_q·W̃_kᵀ (`[H′, d_k]·[d_k, H′]`),
+    /// G = h̃·M, S = G·h̃ᵀ (`[R, H′]·[H′, R]`), c = W̃_v·w_out and vs = h̃·c; backward both
+    /// factors' gradients of each, except the constant inputs' (spread, and X_d for frozen
+    /// embeddings).
     pub fn gemms(&self) -> Vec<Gemm> {
         let g = |m, k, n| Gemm { m, k, n };
-        let (v, d_in, h, dk) = (self.vocabulary(), self.d_in(), self.d_hidden, self.d_k);
+        let (v, d_in, h, dk) = (self.rows, self.d_in(), self.d_hidden, self.d_k);
         let (d, ht) = (self.identities + self.attributes, self.d_hidden + 1);
         let mut out = vec![
             // Forward.
@@ -142,7 +146,7 @@ impl StepShape {
         }
     }
 
-    /// The matrix products of the same step in the plain form: the V rows' d_in-wide inputs
+    /// The matrix products of the same step in the plain form: all V rows' d_in-wide inputs
     /// through both layers, K, Q and V projected apart (`[V, H]·[H, d_k]` each), vs = V·w_out
     /// and S = Q·Kᵀ, forward and backward (the first layer's input gradient only for trainable
     /// embeddings).
@@ -213,6 +217,7 @@ mod tests {
         StepShape {
             identities: 32,
             attributes: 6,
+            rows: 192,
             identity_dim: 300,
             d_hidden: 128,
             d_k: 256,

@@ -96,6 +96,40 @@ impl TrainingSet {
         self.rho.len()
     }
 
+    /// The same pairs with their rows renumbered into the vocabulary rows they use, and
+    /// those rows in order: the tables of a fit need only these (a row no item or behaviour
+    /// of the data takes gets no score, value or gradient). Padded slots point at the first
+    /// used row.
+    pub fn compact(&self) -> (Self, Vec<u32>) {
+        let mut used: Vec<u32> = self.behaviour_rows.clone();
+        used.extend(self.second_rows.iter().flatten());
+        for (i, &len) in self.lengths.iter().enumerate() {
+            let start = i * self.slots;
+            used.extend_from_slice(&self.item_rows[start..start + len as usize]);
+        }
+        used.sort_unstable();
+        used.dedup();
+        let local = |row: u32| {
+            used.binary_search(&row)
+                .map_or(0, |at| u32::try_from(at).expect("fewer than 2³² rows"))
+        };
+        let compact = Self {
+            slots: self.slots,
+            item_rows: self
+                .item_rows
+                .iter()
+                .zip(&self.pad)
+                .map(|(&row, &pad)| if pad { 0 } else { local(row) })
+                .collect(),
+            pad: self.pad.clone(),
+            lengths: self.lengths.clone(),
+            behaviour_rows: self.behaviour_rows.iter().map(|&r| local(r)).collect(),
+            second_rows: self.second_rows.iter().map(|r| r.map(local)).collect(),
+            rho: self.rho.clone(),
+        };
+        (compact, used)
+    }
+
     /// The pairs `indices` as tensors on `device`, for a vocabulary of `rows` rows, with
     /// their targets (the plain burn form of the tests).
     #[cfg(test)]
@@ -225,6 +259,37 @@ mod tests {
         assert_eq!(set.lengths, [3, 1]);
         assert_eq!(set.behaviour_rows, [3, 3]);
         assert!(set.rho[0] > 0.99 && set.rho[1] < 0.01);
+    }
+
+    #[test]
+    fn compacting_keeps_the_pairs_on_the_rows_they_use() {
+        let item = |id, a| Item::new(Identity(id), Attribute(a));
+        let mut stats = TransitionStats::new();
+        let x = AbstractState::new([item(1, 2), item(3, 0)]);
+        stats.record(&x, &Behaviour::new(item(3, 0), Attribute(1)), true);
+        stats.record(
+            &AbstractState::new([item(3, 0)]),
+            &Behaviour::new(item(3, 0), Attribute(2)),
+            false,
+        );
+        let mut vocab = Vocabulary::new(3, 4, IdentityEmbeddingKind::FrozenText);
+        vocab
+            .insert_stats(&stats, &|_| "thing".into(), &HashedTextEmbedder::new(4))
+            .unwrap();
+        let set = TrainingSet::from_stats(&stats, &vocab, 1e-3);
+        let (compact, rows) = set.compact();
+        // Used: items (1, 2), (3, 0) and behaviour targets (3, 1), (3, 2), of 2 × 3 rows.
+        assert_eq!(vocab.len(), 6);
+        assert_eq!(rows.len(), 4);
+        for (slot, (&g, &l)) in set.item_rows.iter().zip(&compact.item_rows).enumerate() {
+            if !set.pad[slot] {
+                assert_eq!(rows[l as usize], g);
+            }
+        }
+        for (&g, &l) in set.behaviour_rows.iter().zip(&compact.behaviour_rows) {
+            assert_eq!(rows[l as usize], g);
+        }
+        assert_eq!((compact.pad, compact.lengths), (set.pad, set.lengths));
     }
 
     #[test]

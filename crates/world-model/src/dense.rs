@@ -32,6 +32,16 @@ impl Dense {
         }
     }
 
+    /// A layer of the same sizes with no values (the base of a same-shaped layer).
+    pub fn shape(&self) -> Self {
+        Self {
+            d_in: self.d_in,
+            d_out: self.d_out,
+            weight: Vec::new(),
+            bias: Vec::new(),
+        }
+    }
+
     /// y = x·W + b (optionally ReLU'd) for one input row, accumulated in f64. Zero inputs are
     /// skipped, which makes the one-hot half of an item vector nearly free.
     pub fn forward(&self, x: &[f32], relu: bool) -> Vec<f32> {

@@ -63,6 +63,7 @@ mod pair_loss;
 mod persist;
 mod progress;
 mod report;
+mod table_grad;
 mod vocab;
 
 #[cfg(test)]

@@ -11,68 +11,25 @@
 //! NaN), and the attention weights are multiplied by the keep-mask after it, so an empty state
 //! attends to nothing and its logit is the output bias alone.
 //!
-//! Training runs [`AttentionNet::pair_tables`], the pair-table form factored so that each
-//! matrix product is as small as the model allows (exact math; only the floating-point order
-//! differs from the plain form):
-//!
-//! - The first layer's input is [identity ‖ attribute block], so
-//!   X·W₁ = X_id·W₁_id + X_attr·W₁_attr: the identity part has one distinct row per identity
-//!   and the attribute part one per attribute, and the V rows are their broadcast sums.
-//! - With h̃ = [h ‖ 1] and W̃_q = [W_q; b_qᵀ] (likewise W̃_k, W̃_v), Q = h̃·W̃_q and K = h̃·W̃_k,
-//!   so S = QKᵀ/√d_k = h̃·(W̃_q·W̃_kᵀ/√d_k)·h̃ᵀ: a (d_hidden+1)² middle matrix instead of two
-//!   V × d_k projections, which pays while d_hidden + 1 < d_k (the paper's 128 against 256).
-//! - vs = V·w_out = h̃·(W̃_v·w_out): one column instead of a V × d_k projection.
-//!
-//! The gathers, softmax and loss over the batch's (X, b) pairs then run on the host
-//! ([`pair_loss`](crate::pair_loss)), and their gradient enters the graph as the constant
-//! weights of a linear surrogate of the tables.
+//! Training runs the pair-table form factored and differentiated by hand
+//! ([`table_grad`](crate::table_grad)), from this network's weights.
 //!
 //! The plain form ([`AttentionNet::tables`] and [`AttentionNet::pair_logits`]) stays for the
-//! tests as the reference the factored form is checked against.
+//! tests as the reference the factored step is checked against.
 
 use burn::module::{Module, Param};
 use burn::nn::Linear;
 #[cfg(test)]
+use burn::tensor::Gradients;
+#[cfg(test)]
 use burn::tensor::Int;
 use burn::tensor::activation::{relu, softmax};
-use burn::tensor::{Bool, Device, Gradients, Tensor, TensorData};
+use burn::tensor::{Bool, Device, Tensor, TensorData};
 
 use crate::dense::{Dense, Weights};
 
 /// The score given to padded slots before the softmax.
 const PAD_SCORE: f32 = -1.0e9;
-
-/// The constant parts of the vocabulary rows' input vectors, for the factored pair-table
-/// forward. Row r = identity index × attributes + attribute has input
-/// [identity vector ‖ attribute block], so its first-layer pre-activation is the sum of an
-/// identity row's [e ‖ 0]·W₁ and an attribute row's [0 ‖ block]·W₁.
-#[derive(Clone, Debug)]
-pub(crate) struct VocabParts {
-    /// The distinct first-layer input rows: identity i's [e_i ‖ 0] (frozen text embeddings
-    /// only; the trainable table's rows are [table row ‖ 0]), then attribute a's
-    /// [0 ‖ one-hot of a tiled to the identity width] (`[.., d_in]`).
-    pub distinct: Tensor<2>,
-    /// `[identities, identity_dim]` zeros: the attribute half of the trainable table's rows
-    /// (`None` for frozen text embeddings).
-    pub table_padding: Option<Tensor<2>>,
-    /// `[V, identities + attributes]`: row r holds a 1 at column r / attributes (its identity)
-    /// and at identities + r mod attributes (its attribute), so spread·(distinct·W₁) is every
-    /// row's X·W₁, each a sum of exactly two terms.
-    pub spread: Tensor<2>,
-    /// The number of identities.
-    pub num_identities: usize,
-}
-
-/// The pair tables of the vocabulary on the training device.
-#[derive(Clone, Debug)]
-pub(crate) struct PairTables {
-    /// `[V, V]`: S[b, j] = q_b·k_j/√d_k.
-    pub s: Tensor<2>,
-    /// `[V]`: out(v_j) without the output bias.
-    pub vs: Tensor<1>,
-    /// `[1]`: the output bias.
-    pub bias: Tensor<1>,
-}
 
 /// The discriminative attention model f_θ(X, b) as a burn module.
 #[derive(Module, Debug)]
@@ -161,6 +118,7 @@ fn linear(dense: &Dense, device: &Device) -> Linear {
 }
 
 /// The bias of `layer` (every layer has one).
+#[cfg(test)]
 fn bias_of(layer: &Linear) -> Tensor<1> {
     layer.bias.as_ref().expect("every layer has a bias").val()
 }
@@ -223,6 +181,7 @@ impl AttentionNet {
 
     /// The gradients of every weight in `grads`, shaped as the weights (zeros where a weight
     /// has none).
+    #[cfg(test)]
     pub fn gradients(&self, grads: &mut Gradients) -> Weights {
         fn take<const D: usize>(t: Tensor<D>, grads: &mut Gradients) -> Vec<f32> {
             match t.grad_remove(grads) {
@@ -278,68 +237,6 @@ impl AttentionNet {
     /// The shared element-wise MLP.
     fn encode(&self, x: Tensor<2>) -> Tensor<2> {
         self.enc2.forward(relu(self.enc1.forward(x)))
-    }
-
-    /// The factored pair tables (see the module notes): S, vs and the output bias, on the
-    /// training graph.
-    pub fn pair_tables(&self, parts: &VocabParts) -> PairTables {
-        let [rows, _] = parts.spread.dims();
-        let d_k = self.d_k();
-        let device = parts.spread.device();
-        // First layer: the distinct identity and attribute rows through W₁, then each row's
-        // sum of its two.
-        let distinct = match &parts.table_padding {
-            None => parts.distinct.clone(),
-            Some(padding) => {
-                let table = self
-                    .identity_table
-                    .as_ref()
-                    .expect("the trainable-embedding network has an identity table")
-                    .val();
-                let [known, dim] = table.dims();
-                let n = parts.num_identities;
-                let table = if known == n {
-                    table
-                } else {
-                    table.slice([0..n, 0..dim])
-                };
-                Tensor::cat(
-                    vec![
-                        Tensor::cat(vec![table, padding.clone()], 1),
-                        parts.distinct.clone(),
-                    ],
-                    0,
-                )
-            }
-        };
-        let hidden = self.enc1.weight.dims()[1];
-        let h1 = parts
-            .spread
-            .clone()
-            .matmul(distinct.matmul(self.enc1.weight.val()))
-            + bias_of(&self.enc1).reshape([1, hidden]);
-        let h1 = relu(h1);
-        let h = self.enc2.forward(h1);
-        // h̃ = [h ‖ 1] and the bias-augmented projections.
-        let ht = Tensor::cat(vec![h, Tensor::ones([rows, 1], &device)], 1);
-        let augmented = |layer: &Linear| {
-            Tensor::cat(
-                vec![layer.weight.val(), bias_of(layer).reshape([1, d_k])],
-                0,
-            )
-        };
-        let middle = augmented(&self.query)
-            .matmul(augmented(&self.key).transpose())
-            .div_scalar((d_k as f64).sqrt());
-        let s = ht.clone().matmul(middle).matmul(ht.clone().transpose());
-        let vs = ht
-            .matmul(augmented(&self.value).matmul(self.out.weight.val()))
-            .reshape([rows]);
-        PairTables {
-            s,
-            vs,
-            bias: bias_of(&self.out),
-        }
     }
 
     /// The `[V, d_in]` input vectors of the vocabulary rows.

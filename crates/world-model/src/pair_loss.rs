@@ -22,9 +22,9 @@ pub(crate) struct PairLoss {
     pub logits: Vec<f32>,
     /// `[pairs]` the targets ρ.
     pub targets: Vec<f32>,
-    /// `[V·V]` ∂L/∂S, behaviour-major (`S[b·V + j]`).
+    /// `[R·R]` ∂L/∂S over the R rows of the tables, behaviour-major (`S[b·R + j]`).
     pub grad_s: Vec<f32>,
-    /// `[V]` ∂L/∂vs.
+    /// `[R]` ∂L/∂vs.
     pub grad_vs: Vec<f32>,
     /// ∂L/∂bias.
     pub grad_bias: f64,
@@ -45,7 +45,11 @@ impl PairLoss {
         tables: (&[f32], &[f32], f32),
     ) {
         let (s, vs, bias) = tables;
-        assert_eq!((s.len(), vs.len()), (rows * rows, rows), "tables of V rows");
+        assert_eq!(
+            (s.len(), vs.len()),
+            (rows * rows, rows),
+            "tables of `rows` rows"
+        );
         let slots = data.slots;
         self.logits.clear();
         self.targets.clear();

@@ -5,7 +5,6 @@ use std::time::Instant;
 
 #[cfg(test)]
 use burn::optim::GradientsParams;
-#[cfg(test)]
 use burn::tensor::Device;
 #[cfg(test)]
 use burn::tensor::activation::log_sigmoid;
@@ -21,17 +20,20 @@ use super::to_vec;
 use crate::dataset::{BatchSampler, TrainingSet};
 use crate::dense::Weights;
 use crate::init::{init_seeds, random_identity_vector};
-use crate::net::{AttentionNet, PairTables, VocabParts};
+use crate::net::AttentionNet;
 #[cfg(test)]
 use crate::net::{PairBatch, VocabInputs};
 use crate::pair_loss::PairLoss;
 use crate::progress::RunningAccuracy;
+use crate::table_grad::{VocabParts, table_gradients};
 use crate::{AttentionConfig, FitReport, IdentityEmbeddingKind, WorldModelError};
 
 /// One fit's training data, the constant parts of the network's input, the batch sampler and
 /// the host buffers of the pair-table loss.
 struct Session {
     parts: VocabParts,
+    /// The data on the rows it uses ([`TrainingSet::compact`]): the tables hold those rows
+    /// only.
     data: TrainingSet,
     sampler: BatchSampler,
     loss: PairLoss,
@@ -44,10 +46,11 @@ struct Session {
     reference: Option<Reference>,
 }
 
-/// The plain burn form's inputs and optimizer.
+/// The plain burn form's inputs, data on the whole vocabulary, and optimizer.
 #[cfg(test)]
 struct Reference {
     inputs: VocabInputs,
+    data: TrainingSet,
     optimizer: burn::optim::ModuleOptimizer,
 }
 
@@ -98,6 +101,7 @@ impl AttentionModel {
             accuracy,
             converged,
         } = fit_loop(&config, &mut trainer);
+        trainer.model.sync(&mut trainer.session);
         let report = FitReport {
             steps,
             resets,
@@ -151,6 +155,7 @@ impl AttentionModel {
             loss = batch_loss;
             running.observe(batch_accuracy);
         }
+        self.sync(session);
         (loss, running)
     }
 
@@ -165,9 +170,10 @@ impl AttentionModel {
         seed: u64,
     ) -> f64 {
         let data = self.prepare(stats, describe).expect("valid test data");
-        let mut session = self.session(data, seed);
+        let mut session = self.session(data.clone(), seed);
         session.reference = Some(Reference {
             inputs: self.vocab_inputs(&self.device),
+            data,
             optimizer: super::burn_adam(&self.config),
         });
         self.run_steps(&mut session, steps).0
@@ -201,15 +207,16 @@ impl AttentionModel {
         ))
     }
 
-    /// The tensors and sampler of one training run.
+    /// The tensors and sampler of one training run, on the vocabulary rows `data` uses.
     fn session(&self, data: TrainingSet, seed: u64) -> Session {
         let sampler = BatchSampler::new(
             data.len(),
             self.config.max_batch,
             component_rng(seed, "world-model/batches"),
         );
+        let (data, rows) = data.compact();
         Session {
-            parts: self.vocab_parts(),
+            parts: self.vocab_parts(&rows),
             data,
             sampler,
             loss: PairLoss::default(),
@@ -219,53 +226,35 @@ impl AttentionModel {
         }
     }
 
-    /// One Adam step on one batch; returns the batch's (loss, accuracy).
+    /// One Adam step on one batch; returns the batch's (loss, accuracy). The weights stay on
+    /// the host in the session until [`sync`](Self::sync).
     fn step(&mut self, session: &mut Session) -> (f64, f64) {
         #[cfg(test)]
         if session.reference.is_some() {
             return self.reference_step(session);
         }
         let indices = session.sampler.next_batch();
-        let surrogate =
-            self.surrogate_loss(&session.parts, &session.data, indices, &mut session.loss);
-        let grads = self.net.gradients(&mut surrogate.backward());
         let mut weights = session.weights.take().unwrap_or_else(|| self.net.weights());
+        let (parts, data, loss) = (&session.parts, &session.data, &mut session.loss);
+        let grads = table_gradients(&weights, parts, data, indices, loss);
         self.optimizer
             .step(self.config.learning_rate, &mut weights, &grads);
-        self.net = AttentionNet::from_weights(&weights, self.config.identity_dim, &self.device);
         session.weights = Some(weights);
         self.inference = OnceLock::new();
         batch_loss_and_accuracy(&session.loss.logits, &session.loss.targets)
     }
 
-    /// The factored pair tables on the graph, the batch's loss and its gradient with respect
-    /// to the tables on the host (into `loss`), and the linear surrogate of the tables whose
-    /// gradient with respect to every weight is the loss's (see [`crate::pair_loss`]).
-    fn surrogate_loss(
-        &self,
-        parts: &VocabParts,
-        data: &TrainingSet,
-        indices: &[u32],
-        loss: &mut PairLoss,
-    ) -> Tensor<1> {
-        let rows = self.vocabulary.len();
-        let PairTables { s, vs, bias } = self.net.pair_tables(parts);
-        let (s_host, vs_host) = (host(s.clone()), host(vs.clone()));
-        let bias_host = host(bias.clone())[0];
-        loss.compute(data, indices, rows, (&s_host, &vs_host, bias_host));
-        let grad_s = Tensor::<2>::from_data(
-            TensorData::new(loss.grad_s.clone(), [rows, rows]),
-            &self.device,
-        );
-        let grad_vs =
-            Tensor::<1>::from_data(TensorData::new(loss.grad_vs.clone(), [rows]), &self.device);
-        (s * grad_s).sum() + (vs * grad_vs).sum() + bias.mul_scalar(loss.grad_bias)
+    /// Puts the session's weights into the network (after its last step).
+    fn sync(&mut self, session: &mut Session) {
+        if let Some(weights) = session.weights.take() {
+            self.net = AttentionNet::from_weights(&weights, self.config.identity_dim, &self.device);
+        }
     }
 
-    /// The constant parts of the vocabulary rows' inputs (frozen text embeddings, tiled
-    /// attribute one-hots, and the 0/1 matrix that spreads them over the rows) on the training
-    /// device.
-    fn vocab_parts(&self) -> VocabParts {
+    /// The constant parts of the inputs of the vocabulary rows `rows` (frozen text
+    /// embeddings, tiled attribute one-hots, and the 0/1 matrix that spreads them over the
+    /// rows) on the training device.
+    fn vocab_parts(&self, rows: &[u32]) -> VocabParts {
         let v = &self.vocabulary;
         let (n, dim, attrs) = (v.num_identities(), v.identity_dim(), v.num_attributes());
         let frozen = self.config.identity_embedding == IdentityEmbeddingKind::FrozenText;
@@ -285,21 +274,22 @@ impl AttentionModel {
             distinct.extend(attribute_one_hot(Attribute(a), attrs, dim));
         }
         let distinct_rows = distinct.len() / (2 * dim);
-        let rows = v.len();
         let columns = n + attrs;
-        let mut spread = vec![0.0f32; rows * columns];
-        for r in 0..rows {
-            spread[r * columns + r / attrs] = 1.0;
-            spread[r * columns + n + r % attrs] = 1.0;
+        let mut spread = vec![0.0f32; rows.len() * columns];
+        for (at, &r) in rows.iter().enumerate() {
+            let r = r as usize;
+            spread[at * columns + r / attrs] = 1.0;
+            spread[at * columns + n + r % attrs] = 1.0;
         }
-        let device = &self.device;
+        // The hand-written step runs on Flex without the autodiff graph.
+        let device = &Device::flex();
         VocabParts {
             distinct: Tensor::from_data(
                 TensorData::new(distinct, [distinct_rows, 2 * dim]),
                 device,
             ),
-            table_padding: (!frozen).then(|| Tensor::zeros([n, dim], device)),
-            spread: Tensor::from_data(TensorData::new(spread, [rows, columns]), device),
+            trainable: !frozen,
+            spread: Tensor::from_data(TensorData::new(spread, [rows.len(), columns]), device),
             num_identities: n,
         }
     }
@@ -310,7 +300,7 @@ impl AttentionModel {
     fn reference_step(&mut self, session: &mut Session) -> (f64, f64) {
         let indices = session.sampler.next_batch().to_vec();
         let reference = session.reference.as_mut().expect("a reference session");
-        let (loss, logits, rho) = self.reference_loss(&reference.inputs, &session.data, &indices);
+        let (loss, logits, rho) = self.reference_loss(&reference.inputs, &reference.data, &indices);
         let grads = GradientsParams::from_grads(loss.backward(), &self.net);
         self.net = reference
             .optimizer
@@ -370,13 +360,6 @@ impl AttentionModel {
             }
         }
     }
-}
-
-/// The values of a tensor on the host.
-fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data()
-        .try_into_vec::<f32>()
-        .expect("the model's tensors are f32")
 }
 
 /// The two moves of the fit loop on a model, apart from the loop itself, so that the loop's
@@ -709,6 +692,11 @@ mod tests {
                 stats.record(x, b, true);
             }
         }
+        // An identity seen with two of its attributes only: the rows of the others are in the
+        // vocabulary but not in the data.
+        let rare = Item::new(Identity(9), Attribute(0));
+        let x = AbstractState::new([rare, Item::new(Identity(1), Attribute(0))]);
+        stats.record(&x, &Behaviour::new(rare, Attribute(1)), true);
         let paper = AttentionConfig::default();
         let config = AttentionConfig {
             identity_embedding: kind,
@@ -741,9 +729,14 @@ mod tests {
                 let device_loss = f64::from(to_vec(loss.clone())[0]);
                 let reference = m.net.gradients(&mut loss.backward());
                 let mut pair_loss = PairLoss::default();
-                let parts = m.vocab_parts();
-                let surrogate = m.surrogate_loss(&parts, &data, indices, &mut pair_loss);
-                let fast = m.net.gradients(&mut surrogate.backward());
+                let (compact, rows) = data.compact();
+                assert!(
+                    rows.len() < m.vocabulary.len(),
+                    "the data leaves rows unused"
+                );
+                let parts = m.vocab_parts(&rows);
+                let fast =
+                    table_gradients(&m.net.weights(), &parts, &compact, indices, &mut pair_loss);
                 let fast_loss = batch_loss_and_accuracy(&pair_loss.logits, &pair_loss.targets).0;
                 assert!(
                     (fast_loss - reference_loss).abs() < 1e-5

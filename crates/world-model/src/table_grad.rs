@@ -1,0 +1,216 @@
+//! The factored pair-table step's forward and backward, differentiated by hand, on burn's
+//! Flex device without the autodiff graph.
+//!
+//! The step is a chain of small matrix products (each one runs on one core: Flex splits only
+//! larger ones over threads), so burn's graph bookkeeping, and the network rebuilt around
+//! the weights at every step, cost a share of it; written out, the step is the products and a
+//! few element-wise passes, and the weights stay on the host between steps. The test checks the loss and every gradient against burn's autodiff of the plain form
+//! ([`crate::net`]); only the floating-point order differs.
+//!
+//! The factorisation makes each matrix product as small as the model allows, exactly:
+//!
+//! - The first layer's input is [identity ‖ attribute block], so
+//!   X·W₁ = X_id·W₁_id + X_attr·W₁_attr: the identity part has one distinct row per identity
+//!   and the attribute part one per attribute, and the V rows are their broadcast sums.
+//! - The tables hold only the vocabulary rows the fit's data uses (the items of its states and
+//!   its behaviours' targets): no other row has a score, a value or a gradient in the loss.
+//! - With h̃ = [h ‖ 1] and W̃_q = [W_q; b_qᵀ] (likewise W̃_k, W̃_v), Q = h̃·W̃_q and K = h̃·W̃_k,
+//!   so S = QKᵀ/√d_k = h̃·(W̃_q·W̃_kᵀ/√d_k)·h̃ᵀ: a (d_hidden+1)² middle matrix instead of two
+//!   V × d_k projections, which pays while d_hidden + 1 < d_k (the paper's 128 against 256).
+//! - vs = V·w_out = h̃·(W̃_v·w_out): one column instead of a V × d_k projection.
+//!
+//! The gathers, softmax and loss over the batch's (X, b) pairs run on the host
+//! ([`pair_loss`](crate::pair_loss)), and give the gradient with respect to S and vs.
+//!
+//! With D distinct first-layer rows X_d, the spread matrix P (`[R, D]`), h̃ = [h ‖ 1] and the
+//! bias-augmented projections W̃ = [W; bᵀ]:
+//!
+//! ```text
+//! A₁ = P·(X_d·W₁) + b₁,  h₁ = relu(A₁),  h = h₁·W₂ + b₂,
+//! M = W̃_q·W̃_kᵀ/√d_k,  G = h̃·M,  S = G·h̃ᵀ,  c = W̃_v·w_out,  vs = h̃·c.
+//! ```
+
+use burn::tensor::activation::relu;
+use burn::tensor::{Device, Tensor, TensorData};
+
+use crate::dataset::TrainingSet;
+use crate::dense::{Dense, Weights};
+use crate::pair_loss::PairLoss;
+
+/// The constant parts of the held vocabulary rows' first-layer inputs, on the host device.
+/// Row r = identity index × attributes + attribute has input [identity vector ‖ attribute
+/// block], so its first-layer pre-activation is the sum of an identity row's [e ‖ 0]·W₁ and an
+/// attribute row's [0 ‖ block]·W₁.
+#[derive(Clone, Debug)]
+pub(crate) struct VocabParts {
+    /// The distinct first-layer input rows: identity i's [e_i ‖ 0] (frozen text embeddings
+    /// only), then attribute a's [0 ‖ one-hot of a tiled to the identity width] (`[.., d_in]`).
+    pub distinct: Tensor<2>,
+    /// Whether the identity rows come from the trainable table (and are not in `distinct`).
+    pub trainable: bool,
+    /// `[R, identities + attributes]`, one row per vocabulary row the tables hold (the rows a
+    /// fit's data uses): the row of vocabulary row r holds a 1 at column r / attributes (its
+    /// identity) and at identities + r mod attributes (its attribute), so P·(X_d·W₁) is each
+    /// held row's X·W₁, a sum of exactly two terms.
+    pub spread: Tensor<2>,
+    /// The number of identities.
+    pub num_identities: usize,
+}
+
+impl VocabParts {
+    /// R, the rows the tables hold.
+    pub fn rows(&self) -> usize {
+        self.spread.dims()[0]
+    }
+}
+
+/// A `[rows, cols]` tensor of `values` on `device`.
+fn tensor(values: &[f32], shape: [usize; 2], device: &Device) -> Tensor<2> {
+    Tensor::from_data(TensorData::new(values.to_vec(), shape), device)
+}
+
+/// The values of a tensor on the host.
+fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data()
+        .try_into_vec::<f32>()
+        .expect("the model's tensors are f32")
+}
+
+/// W̃ = [W; bᵀ] of `layer`, `[d_in + 1, d_out]`.
+fn augmented(layer: &Dense, device: &Device) -> Tensor<2> {
+    let mut values = layer.weight.clone();
+    values.extend_from_slice(&layer.bias);
+    Tensor::from_data(
+        TensorData::new(values, [layer.d_in + 1, layer.d_out]),
+        device,
+    )
+}
+
+/// The column sums of `t` (`[rows, cols]`), the gradient of a broadcast bias.
+fn column_sums(t: Tensor<2>) -> Vec<f32> {
+    host(t.sum_dim(0))
+}
+
+/// One step's loss and the gradient of every weight: the pair tables of `parts` under
+/// `weights`, the batch `indices` of `data` through them on the host (into `loss`), and back.
+pub(crate) fn table_gradients(
+    weights: &Weights,
+    parts: &VocabParts,
+    data: &TrainingSet,
+    indices: &[u32],
+    loss: &mut PairLoss,
+) -> Weights {
+    let device = parts.spread.device();
+    let rows = parts.rows();
+    let (h_dim, d_k) = (weights.enc1.d_out, weights.d_k());
+    let scale = 1.0 / (d_k as f64).sqrt();
+    let w1 = tensor(&weights.enc1.weight, [weights.enc1.d_in, h_dim], &device);
+    let w2 = tensor(&weights.enc2.weight, [h_dim, h_dim], &device);
+    let (wq, wk, wv) = (
+        augmented(&weights.query, &device),
+        augmented(&weights.key, &device),
+        augmented(&weights.value, &device),
+    );
+    let w_out = tensor(&weights.out.weight, [d_k, 1], &device);
+    let b1 = tensor(&weights.enc1.bias, [1, h_dim], &device);
+    let b2 = tensor(&weights.enc2.bias, [1, h_dim], &device);
+    let n = parts.num_identities;
+    let dim = weights.enc1.d_in / 2;
+    let x_d = match (&weights.identity_table, parts.trainable) {
+        (Some(table), true) => {
+            // [table row ‖ 0] for the known identities, then the attribute rows.
+            let mut identity_rows = Vec::with_capacity(n * 2 * dim);
+            for row in table.chunks(dim).take(n) {
+                identity_rows.extend_from_slice(row);
+                identity_rows.resize(identity_rows.len() + dim, 0.0);
+            }
+            Tensor::cat(
+                vec![
+                    tensor(&identity_rows, [n, 2 * dim], &device),
+                    parts.distinct.clone(),
+                ],
+                0,
+            )
+        }
+        _ => parts.distinct.clone(),
+    };
+
+    // Forward.
+    let y = x_d.clone().matmul(w1.clone());
+    let m = wq.clone().matmul(wk.clone().transpose()).mul_scalar(scale);
+    let a1 = parts.spread.clone().matmul(y) + b1;
+    let h1 = relu(a1.clone());
+    let h = h1.clone().matmul(w2.clone()) + b2;
+    let ht = Tensor::cat(vec![h, Tensor::ones([rows, 1], &device)], 1);
+    let c = wv.clone().matmul(w_out.clone());
+    let g = ht.clone().matmul(m.clone());
+    let s = g.clone().matmul(ht.clone().transpose());
+    let vs = ht.clone().matmul(c.clone());
+    let bias = weights.out_bias();
+    loss.compute(data, indices, rows, (&host(s), &host(vs), bias));
+
+    // Backward.
+    let ds = tensor(&loss.grad_s, [rows, rows], &device);
+    let dvs = tensor(&loss.grad_vs, [rows, 1], &device);
+    let dg = ds.clone().matmul(ht.clone());
+    let dht_s = ds.transpose().matmul(g);
+    let dc = ht.clone().transpose().matmul(dvs.clone());
+    let d_wv = host(dc.clone().matmul(w_out.transpose()));
+    let d_out = host(wv.transpose().matmul(dc));
+    let dm = ht.clone().transpose().matmul(dg.clone());
+    let d_wq = host(dm.clone().matmul(wk).mul_scalar(scale));
+    let d_wk = host(dm.transpose().matmul(wq).mul_scalar(scale));
+    let dht = dht_s + dg.matmul(m.transpose()) + dvs.matmul(c.transpose());
+    let dh = dht.slice([0..rows, 0..h_dim]);
+    let d_w2 = host(h1.transpose().matmul(dh.clone()));
+    let dh1 = dh.clone().matmul(w2.transpose());
+    let d_b2 = column_sums(dh);
+    let da1 = dh1.mask_fill(a1.lower_equal_elem(0.0), 0.0);
+    let d_b1 = column_sums(da1.clone());
+    let dy = parts.spread.clone().transpose().matmul(da1);
+    let d_w1 = host(x_d.transpose().matmul(dy.clone()));
+    // The identity rows' inputs are [table row ‖ 0]: their gradient is the first half of
+    // dY·W₁ᵀ's first n rows.
+    let d_rows = parts.trainable.then(|| {
+        let w1_identity = w1.slice([0..dim, 0..h_dim]);
+        host(dy.slice([0..n, 0..h_dim]).matmul(w1_identity.transpose()))
+    });
+    let split = |layer: &Dense, augmented: Vec<f32>| {
+        let at = layer.d_in * layer.d_out;
+        Dense {
+            bias: augmented[at..].to_vec(),
+            weight: {
+                let mut weight = augmented;
+                weight.truncate(at);
+                weight
+            },
+            ..layer.shape()
+        }
+    };
+    let identity_table = weights.identity_table.as_ref().map(|table| {
+        let mut grad = d_rows.unwrap_or_default();
+        grad.resize(table.len(), 0.0);
+        grad
+    });
+    Weights {
+        enc1: Dense {
+            weight: d_w1,
+            bias: d_b1,
+            ..weights.enc1.shape()
+        },
+        enc2: Dense {
+            weight: d_w2,
+            bias: d_b2,
+            ..weights.enc2.shape()
+        },
+        key: split(&weights.key, d_wk),
+        query: split(&weights.query, d_wq),
+        value: split(&weights.value, d_wv),
+        out: Dense {
+            weight: d_out,
+            bias: vec![loss.grad_bias as f32],
+            ..weights.out.shape()
+        },
+        identity_table,
+    }
+}
