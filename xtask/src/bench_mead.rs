@@ -12,7 +12,7 @@ use mead_agents::build_agent;
 use mead_envs::TaskOptions;
 use mead_experiments::{Existing, ExperimentConfig, RunOptions, TimingLine, read_timing, run_seed};
 use mead_planners::{Mcts, plan_to_goal};
-use mead_world_model::{AttentionModel, gemm_seconds};
+use mead_world_model::{AttentionConfig, AttentionModel, BackendKind, gemm_seconds};
 
 /// The task the benchmark runs on.
 const TASK: &str = "minihack/freeze-wand";
@@ -138,10 +138,28 @@ pub fn run(o: &Options) -> Result<()> {
         let report = model.train_steps(&stats, &describe, steps, 3 + b as u64)?;
         timed += report.steps;
         step_s.push(report.seconds / steps as f64);
-        ceiling_s.push(gemm_seconds(&gemms, 10));
-        plain_s.push(gemm_seconds(&plain_gemms, 10));
+        ceiling_s.push(gemm_seconds(&gemms, 10, BackendKind::Flex));
+        plain_s.push(gemm_seconds(&plain_gemms, 10, BackendKind::Flex));
     }
     let steps_per_s = timed as f64 / t.elapsed().as_secs_f64();
+    // The same step on burn's NdArray backend, where this build has it (from fresh weights:
+    // a step's cost does not depend on their values).
+    let ndarray_step = if BackendKind::Ndarray.is_built() {
+        let config = AttentionConfig {
+            backend: BackendKind::Ndarray,
+            ..model_config.clone()
+        };
+        let mut ndarray = AttentionModel::new(
+            config,
+            abmdp.attributes().len(),
+            model_config.text_embedder(),
+        )?;
+        ndarray.train_steps(&stats, &describe, 3, 0)?;
+        let steps = (o.steps / blocks).max(1);
+        Some(ndarray.train_steps(&stats, &describe, steps, 1)?.seconds / steps as f64)
+    } else {
+        None
+    };
     let vocabulary = model.vocabulary().len();
     let (step, ceiling, plain) = (median(step_s), median(ceiling_s), median(plain_s));
 
@@ -239,6 +257,17 @@ pub fn run(o: &Options) -> Result<()> {
         flops.gemm / ceiling / 1e9,
         shape.plain_form_flops() / plain / 1e9
     );
+    match ndarray_step {
+        Some(seconds) => println!(
+            "backends: the same step on NdArray {:.2} ms, on Flex {:.2} ms (Flex {:.1}x faster)",
+            seconds * 1e3,
+            step * 1e3,
+            seconds / step
+        ),
+        None => println!(
+            "backends: NdArray is not in this build (`cargo run --release -p xtask --features ndarray -- bench mead` adds it)"
+        ),
+    }
     println!(
         "inference, one state x {mean_candidates:.0} candidate behaviours: burn {:.1} us, compiled {:.2} us, ratio {:.0}x (max |diff| {max_diff:.1e})",
         burn_per_call * 1e6,

@@ -13,7 +13,9 @@ use mead_abstraction::rng::{below, component_rng};
 use mead_abstraction::{
     AbstractState, Attribute, Behaviour, HashedTextEmbedder, Identity, Item, TransitionStats,
 };
-use mead_world_model::{AttentionConfig, AttentionModel, IdentityEmbeddingKind, gemm_seconds};
+use mead_world_model::{
+    AttentionConfig, AttentionModel, BackendKind, IdentityEmbeddingKind, gemm_seconds,
+};
 
 /// The allocator of the `mead` command line (xtask), whose costs the step pays there.
 #[global_allocator]
@@ -86,7 +88,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let shape = model.step_shape(&stats);
     let flops = shape.flops();
     let gemms = shape.gemms();
-    let ceiling = gemm_seconds(&gemms, 50);
+    let ceiling = gemm_seconds(&gemms, 50, BackendKind::Flex);
     println!(
         "{} steps, {} pairs, vocabulary {} rows: {:.3} ms/step (loss {:.4}); {:.1} MFLOP/step \
          ({:.1} in matrix products) = {:.1} GFLOP/s; the same products alone {:.3} ms = {:.1} \

@@ -105,7 +105,7 @@ impl AttentionModel {
         vocabulary: Vocabulary,
         init_seed: u64,
     ) -> Self {
-        let device = Device::flex().autodiff();
+        let device = config.backend.device().autodiff();
         let weights = Weights::init(&config, init_seed, table_identities(&vocabulary));
         let net = AttentionNet::from_weights(&weights, config.identity_dim, &device);
         let optimizer = Adam::new(&config);
@@ -215,7 +215,7 @@ impl AttentionModel {
             second_weight.push(if beh.is_two_item() { 1.0f32 } else { 0.0 });
         }
         let keep: Vec<f32> = pad.iter().map(|&p| if p { 0.0 } else { 1.0 }).collect();
-        let device = Device::flex();
+        let device = self.config.backend.device();
         let batch = DirectBatch {
             items: Tensor::from_data(TensorData::new(items, [b, n, d_in]), &device),
             behaviour: Tensor::from_data(TensorData::new(behaviour, [b, d_in]), &device),

@@ -5,6 +5,8 @@ use mead_abstraction::config::{ConfigError, check_count, check_number, check_pos
 use mead_abstraction::embedding::PAPER_DIM;
 use serde::{Deserialize, Serialize};
 
+use crate::BackendKind;
+
 /// Where an identity's input vector comes from (paper App. "GloVe Semantic Embedding").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -79,6 +81,9 @@ pub struct AttentionConfig {
     /// A local minimum is |d| < tolerance while the running accuracy is below target: the
     /// accuracy moves by less than this per step (ours: 1e-6, i.e. 0.1 % per 1000 steps).
     pub plateau_tolerance: f64,
+    /// The burn backend that trains and runs the model (ours: Flex; NdArray in builds with
+    /// the `ndarray` feature).
+    pub backend: BackendKind,
 }
 
 impl Default for AttentionConfig {
@@ -102,6 +107,7 @@ impl Default for AttentionConfig {
             plateau_smoothing: 0.999,
             plateau_patience: 1000,
             plateau_tolerance: 1e-6,
+            backend: BackendKind::Flex,
         }
     }
 }
@@ -182,13 +188,42 @@ impl AttentionConfig {
             0,
             max_steps,
         )?;
-        check_number("plateau_tolerance", self.plateau_tolerance, 0.0, 1.0)
+        check_number("plateau_tolerance", self.plateau_tolerance, 0.0, 1.0)?;
+        if !self.backend.is_built() {
+            return Err(ConfigError::new(
+                "backend",
+                format!(
+                    "{:?} is not in this build: rebuild with `--features ndarray` (e.g. `cargo run --release -p xtask --features ndarray -- ...`), or use \"flex\"",
+                    self.backend.name()
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_backend_missing_from_the_build_is_refused_by_name() {
+        let c = AttentionConfig {
+            backend: BackendKind::Ndarray,
+            ..AttentionConfig::default()
+        };
+        match c.validate() {
+            Ok(()) => assert!(BackendKind::Ndarray.is_built()),
+            Err(e) => {
+                assert!(!BackendKind::Ndarray.is_built());
+                let message = e.to_string();
+                assert!(
+                    message.contains("backend") && message.contains("--features ndarray"),
+                    "{message}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn the_default_is_the_paper_and_is_valid() {

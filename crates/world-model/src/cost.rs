@@ -8,7 +8,9 @@
 
 use std::time::Instant;
 
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Tensor, TensorData};
+
+use crate::BackendKind;
 
 /// The sizes that fix the cost of one optimizer step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -175,11 +177,11 @@ impl StepShape {
 }
 
 /// Seconds per pass of the matrix products `gemms`, each a plain burn matmul of contiguous
-/// operands on the Flex device (no autodiff): the median of `passes` timed passes, after one
+/// operands on `backend`'s device (no autodiff): the median of `passes` timed passes, after one
 /// untimed pass. The speed these shapes allow on this machine, the ceiling for a step made of
 /// them.
-pub fn gemm_seconds(gemms: &[Gemm], passes: usize) -> f64 {
-    let device = Device::flex();
+pub fn gemm_seconds(gemms: &[Gemm], passes: usize, backend: BackendKind) -> f64 {
+    let device = backend.device();
     let operand = |rows: usize, cols: usize| {
         let values: Vec<f32> = (0..rows * cols)
             .map(|i| ((i * 7919 % 1000) as f32 - 500.0) * 1e-3)
@@ -190,7 +192,7 @@ pub fn gemm_seconds(gemms: &[Gemm], passes: usize) -> f64 {
         .iter()
         .map(|g| (operand(g.m, g.k), operand(g.k, g.n)))
         .collect();
-    // Flex runs each operation when it is called, as the training step's matmuls run.
+    // The CPU backends run each operation when it is called, as the training step's do.
     let pass = || {
         for (a, b) in &operands {
             std::hint::black_box(a.clone().matmul(b.clone()));
@@ -266,7 +268,7 @@ mod tests {
     #[test]
     fn plain_matmuls_are_timed() {
         let gemms = [Gemm { m: 8, k: 4, n: 2 }, Gemm { m: 1, k: 3, n: 5 }];
-        let t = gemm_seconds(&gemms, 3);
+        let t = gemm_seconds(&gemms, 3, BackendKind::Flex);
         assert!(t > 0.0 && t < 1.0, "{t}");
     }
 }

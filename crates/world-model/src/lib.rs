@@ -50,6 +50,7 @@
 
 mod adam;
 mod attention;
+mod backend;
 mod compiled;
 mod config;
 mod cost;
@@ -70,6 +71,7 @@ mod vocab;
 mod testing;
 
 pub use attention::AttentionModel;
+pub use backend::BackendKind;
 pub use compiled::{CompiledModel, Describer};
 pub use config::{AttentionConfig, IdentityEmbeddingKind};
 pub use cost::{Gemm, StepFlops, StepShape, gemm_seconds};

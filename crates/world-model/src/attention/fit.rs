@@ -5,6 +5,7 @@ use std::time::Instant;
 
 #[cfg(test)]
 use burn::optim::GradientsParams;
+#[cfg(test)]
 use burn::tensor::Device;
 #[cfg(test)]
 use burn::tensor::activation::log_sigmoid;
@@ -281,8 +282,8 @@ impl AttentionModel {
             spread[at * columns + r / attrs] = 1.0;
             spread[at * columns + n + r % attrs] = 1.0;
         }
-        // The hand-written step runs on Flex without the autodiff graph.
-        let device = &Device::flex();
+        // The hand-written step runs without the autodiff graph.
+        let device = &self.config.backend.device();
         VocabParts {
             distinct: Tensor::from_data(
                 TensorData::new(distinct, [distinct_rows, 2 * dim]),
@@ -453,12 +454,12 @@ mod tests {
     use std::sync::Arc;
 
     use super::*;
-    use crate::AttentionConfig;
     use crate::attention::sigmoid;
     use crate::testing::{
         DOOR, IN_INVENTORY, IN_WORLD, KEY, NUM_ATTRIBUTES, PLAYER, USED, describe, max_diff,
         random_pairs, rule, rule_stats, small_config, with_second_changes,
     };
+    use crate::{AttentionConfig, BackendKind};
     use mead_abstraction::{AbstractState, Behaviour, HashedTextEmbedder, Item, SuccessModel};
 
     fn model(config: AttentionConfig) -> AttentionModel {
@@ -483,39 +484,48 @@ mod tests {
 
     #[test]
     fn fit_learns_the_key_and_door_rule() {
-        let mut m = model(small_config());
-        let stats = rule_stats();
-        let report = m.fit(&stats, &describe, 7).unwrap();
-        assert!(report.converged, "{report:?}");
-        assert!(
-            report.accuracy >= 0.95 && report.steps <= 1500,
-            "{report:?}"
-        );
-        assert_eq!((report.pairs, report.vocabulary), (stats.len(), 6 * 3));
-        assert!(rule_accuracy(&m) >= 0.95, "{}", rule_accuracy(&m));
-        // The use-the-door behaviour depends on the key being carried.
-        let door = Behaviour::new(Item::new(DOOR, IN_WORLD), USED);
-        let base = [Item::new(PLAYER, IN_WORLD), Item::new(DOOR, IN_WORLD)];
-        let with = AbstractState::new(base.into_iter().chain([Item::new(KEY, IN_INVENTORY)]));
-        let without = AbstractState::new(base.into_iter().chain([Item::new(KEY, IN_WORLD)]));
-        let p = |x: &AbstractState| m.success_probs(x, &[door], &describe)[0];
-        assert!(
-            p(&with) > 0.5 && p(&without) < 0.5,
-            "{} {}",
-            p(&with),
-            p(&without)
-        );
-        // The compiled tables agree with burn on the trained model too (to f32 precision of
-        // logits that are now far from 0).
-        let compiled = m.compile();
-        let pairs: Vec<_> = stats
-            .entries()
-            .iter()
-            .map(|e| (&e.state, &e.behaviour))
-            .collect();
-        for ((x, b), z) in pairs.iter().zip(m.logits(&pairs, &describe)) {
-            let c = compiled.logits(x, &[**b])[0];
-            assert!((c - z).abs() <= 1e-5 * z.abs().max(1.0), "{c} vs {z}");
+        // On every backend of the build (NdArray with `--features ndarray`).
+        for backend in [BackendKind::Flex, BackendKind::Ndarray] {
+            if !backend.is_built() {
+                continue;
+            }
+            let mut m = model(AttentionConfig {
+                backend,
+                ..small_config()
+            });
+            let stats = rule_stats();
+            let report = m.fit(&stats, &describe, 7).unwrap();
+            assert!(report.converged, "{report:?}");
+            assert!(
+                report.accuracy >= 0.95 && report.steps <= 1500,
+                "{report:?}"
+            );
+            assert_eq!((report.pairs, report.vocabulary), (stats.len(), 6 * 3));
+            assert!(rule_accuracy(&m) >= 0.95, "{}", rule_accuracy(&m));
+            // The use-the-door behaviour depends on the key being carried.
+            let door = Behaviour::new(Item::new(DOOR, IN_WORLD), USED);
+            let base = [Item::new(PLAYER, IN_WORLD), Item::new(DOOR, IN_WORLD)];
+            let with = AbstractState::new(base.into_iter().chain([Item::new(KEY, IN_INVENTORY)]));
+            let without = AbstractState::new(base.into_iter().chain([Item::new(KEY, IN_WORLD)]));
+            let p = |x: &AbstractState| m.success_probs(x, &[door], &describe)[0];
+            assert!(
+                p(&with) > 0.5 && p(&without) < 0.5,
+                "{} {}",
+                p(&with),
+                p(&without)
+            );
+            // The compiled tables agree with burn on the trained model too (to f32 precision of
+            // logits that are now far from 0).
+            let compiled = m.compile();
+            let pairs: Vec<_> = stats
+                .entries()
+                .iter()
+                .map(|e| (&e.state, &e.behaviour))
+                .collect();
+            for ((x, b), z) in pairs.iter().zip(m.logits(&pairs, &describe)) {
+                let c = compiled.logits(x, &[**b])[0];
+                assert!((c - z).abs() <= 1e-5 * z.abs().max(1.0), "{c} vs {z}");
+            }
         }
     }
 
