@@ -81,6 +81,12 @@ pub struct AttentionConfig {
     /// A local minimum is |d| < tolerance while the running accuracy is below target: the
     /// accuracy moves by less than this per step (ours: 1e-6, i.e. 0.1 % per 1000 steps).
     pub plateau_tolerance: f64,
+    /// A local minimum whose running accuracy is within this of an earlier local minimum's in
+    /// the same fit ends the fit (once `min_steps` are done) instead of resetting the weights
+    /// again: fresh weights met the same plateau, so the data sets it (stochastic outcomes,
+    /// as of learned behaviours), and more resets only run the fit to `max_steps`. Ours: 0,
+    /// off, Algorithm 1 as the paper has it; the learned-behaviour configs set 0.02.
+    pub plateau_repeat_tolerance: f64,
     /// The burn backend that trains and runs the model (ours: Flex; NdArray in builds with
     /// the `ndarray` feature).
     pub backend: BackendKind,
@@ -107,6 +113,7 @@ impl Default for AttentionConfig {
             plateau_smoothing: 0.999,
             plateau_patience: 1000,
             plateau_tolerance: 1e-6,
+            plateau_repeat_tolerance: 0.0,
             backend: BackendKind::Flex,
         }
     }
@@ -189,6 +196,12 @@ impl AttentionConfig {
             max_steps,
         )?;
         check_number("plateau_tolerance", self.plateau_tolerance, 0.0, 1.0)?;
+        check_number(
+            "plateau_repeat_tolerance",
+            self.plateau_repeat_tolerance,
+            0.0,
+            1.0,
+        )?;
         if !self.backend.is_built() {
             return Err(ConfigError::new(
                 "backend",

@@ -405,6 +405,8 @@ fn fit_loop(config: &AttentionConfig, trainer: &mut impl Trainer) -> FitLoop {
     let mut running = RunningAccuracy::new(config);
     let target = config.target_accuracy;
     let (mut steps, mut resets, mut loss) = (0, 0, f64::NAN);
+    // The running accuracies of the fit's local minima so far.
+    let mut plateaus: Vec<f64> = Vec::new();
     while steps < config.max_steps {
         let (batch_loss, batch_accuracy) = trainer.step();
         steps += 1;
@@ -414,6 +416,19 @@ fn fit_loop(config: &AttentionConfig, trainer: &mut impl Trainer) -> FitLoop {
             break;
         }
         if steps < config.max_steps && running.at_local_minimum(target) {
+            let accuracy = running.value();
+            let again = plateaus
+                .iter()
+                .any(|&p| (p - accuracy).abs() < config.plateau_repeat_tolerance);
+            if again && steps >= config.min_steps {
+                tracing::debug!(
+                    steps,
+                    accuracy,
+                    "world model at the same plateau after a reset: the data sets it, the fit ends"
+                );
+                break;
+            }
+            plateaus.push(accuracy);
             tracing::debug!(
                 steps,
                 accuracy = running.value(),
@@ -885,6 +900,53 @@ mod tests {
             "{end:?}"
         );
         assert!(end.resets >= 1, "{end:?}");
+    }
+
+    #[test]
+    fn the_same_plateau_after_a_reset_ends_the_fit_when_asked() {
+        // Stuck at 0.8 whatever the weights (stochastic outcomes): a local minimum, a reset,
+        // the same plateau again.
+        let fit = |tolerance: f64| {
+            let config = AttentionConfig {
+                min_steps: 10,
+                max_steps: 3000,
+                plateau_patience: 50,
+                plateau_repeat_tolerance: tolerance,
+                ..AttentionConfig::default()
+            };
+            let mut trainer = Scripted {
+                before: 0.8,
+                after: vec![0.8],
+                resets: 0,
+                since_reset: 0,
+            };
+            fit_loop(&config, &mut trainer)
+        };
+        let on = fit(0.02);
+        assert!(!on.converged && on.resets == 1, "{on:?}");
+        assert!(on.steps < 3000 && on.steps >= 100, "{on:?}");
+        // Off (the paper's loop): reset after reset, to the cap.
+        let off = fit(0.0);
+        assert!(
+            !off.converged && off.steps == 3000 && off.resets > 1,
+            "{off:?}"
+        );
+        // A different plateau after the reset is not the same one: the loop goes on.
+        let config = AttentionConfig {
+            min_steps: 10,
+            max_steps: 300,
+            plateau_patience: 50,
+            plateau_repeat_tolerance: 0.02,
+            ..AttentionConfig::default()
+        };
+        let mut trainer = Scripted {
+            before: 0.5,
+            after: vec![0.7],
+            resets: 0,
+            since_reset: 0,
+        };
+        let end = fit_loop(&config, &mut trainer);
+        assert!(end.resets >= 2 && end.steps < 300, "{end:?}");
     }
 
     #[test]
