@@ -265,7 +265,7 @@ impl AttentionNet {
     }
 
     /// The pair tables of the vocabulary rows `x` (`[V, d_in]`) in the plain form (the
-    /// reference for [`pair_tables`](Self::pair_tables)): S = Q Kᵀ/√d_k flattened
+    /// reference for the factored step of [`crate::table_grad`]): S = Q Kᵀ/√d_k flattened
     /// behaviour-major (`S[b·V + j]`), and vs = out(V) without the output bias (`[V]`).
     #[cfg(test)]
     pub fn tables(&self, x: Tensor<2>) -> (Tensor<1>, Tensor<1>) {
