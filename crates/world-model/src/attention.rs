@@ -14,7 +14,7 @@ use mead_abstraction::{
 use crate::adam::Adam;
 use crate::dataset::TrainingSet;
 use crate::dense::Weights;
-use crate::net::{AttentionNet, DirectBatch};
+use crate::net::{AttentionNet, DirectBatch, host};
 use crate::vocab::fresh_identity_vector;
 use crate::{
     AttentionConfig, CompiledModel, IdentityEmbeddingKind, StepShape, Vocabulary, WorldModelError,
@@ -228,7 +228,7 @@ impl AttentionModel {
                 )
             }),
         };
-        to_vec(inference.net.direct_logits(&batch))
+        host(inference.net.direct_logits(&batch))
     }
 
     /// f_θ(X, b) for each behaviour, by the burn direct forward ([`logits`](Self::logits)).
@@ -269,7 +269,7 @@ impl AttentionModel {
         let (batch, _) = data.batch(&indices, self.vocabulary.len(), &device);
         let inputs = self.vocab_inputs(&device);
         let (s, vs) = inference.net.tables(inference.net.vocab_features(&inputs));
-        to_vec(inference.net.pair_logits(s, vs, &batch))
+        host(inference.net.pair_logits(s, vs, &batch))
     }
 
     /// The autodiff network (for saving).
@@ -357,10 +357,6 @@ pub(crate) fn burn_adam(config: &AttentionConfig) -> burn::optim::ModuleOptimize
         .with_beta_2(config.adam_betas.1 as f32)
         .with_epsilon(config.adam_eps as f32)
         .init()
-}
-
-fn to_vec(t: Tensor<1>) -> Vec<f32> {
-    t.into_data().try_into_vec::<f32>().expect("logits are f32")
 }
 
 /// The logistic function.

@@ -123,25 +123,18 @@ fn bias_of(layer: &Linear) -> Tensor<1> {
     layer.bias.as_ref().expect("every layer has a bias").val()
 }
 
-fn read(tensor: Tensor<2>) -> (Vec<f32>, [usize; 2]) {
-    let dims = tensor.dims();
-    let values = tensor
+/// The values of a tensor on the host (every tensor of the model is f32).
+pub(crate) fn host<const D: usize>(tensor: Tensor<D>) -> Vec<f32> {
+    tensor
         .into_data()
         .try_into_vec::<f32>()
-        .expect("the model's weights are f32");
-    (values, dims)
+        .expect("the model's tensors are f32")
 }
 
 fn dense(layer: &Linear) -> Dense {
-    let (weight, [d_in, d_out]) = read(layer.weight.val());
-    let bias = layer
-        .bias
-        .as_ref()
-        .expect("every layer has a bias")
-        .val()
-        .into_data()
-        .try_into_vec::<f32>()
-        .expect("the model's weights are f32");
+    let [d_in, d_out] = layer.weight.dims();
+    let weight = host(layer.weight.val());
+    let bias = host(layer.bias.as_ref().expect("every layer has a bias").val());
     Dense {
         d_in,
         d_out,
@@ -174,7 +167,7 @@ impl AttentionNet {
     /// The weights as plain vectors.
     pub fn weights(&self) -> Weights {
         Weights {
-            identity_table: self.identity_table.as_ref().map(|t| read(t.val()).0),
+            identity_table: self.identity_table.as_ref().map(|t| host(t.val())),
             ..self.per_layer(dense)
         }
     }
@@ -185,10 +178,7 @@ impl AttentionNet {
     pub fn gradients(&self, grads: &mut Gradients) -> Weights {
         fn take<const D: usize>(t: Tensor<D>, grads: &mut Gradients) -> Vec<f32> {
             match t.grad_remove(grads) {
-                Some(g) => g
-                    .into_data()
-                    .try_into_vec::<f32>()
-                    .expect("the model's weights are f32"),
+                Some(g) => host(g),
                 None => vec![0.0; t.dims().iter().product()],
             }
         }

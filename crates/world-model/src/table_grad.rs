@@ -35,6 +35,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 
 use crate::dataset::TrainingSet;
 use crate::dense::{Dense, Weights};
+use crate::net::host;
 use crate::pair_loss::PairLoss;
 
 /// The constant parts of the held vocabulary rows' first-layer inputs, on the host device.
@@ -67,13 +68,6 @@ impl VocabParts {
 /// A `[rows, cols]` tensor of `values` on `device`.
 fn tensor(values: &[f32], shape: [usize; 2], device: &Device) -> Tensor<2> {
     Tensor::from_data(TensorData::new(values.to_vec(), shape), device)
-}
-
-/// The values of a tensor on the host.
-fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data()
-        .try_into_vec::<f32>()
-        .expect("the model's tensors are f32")
 }
 
 /// W̃ = [W; bᵀ] of `layer`, `[d_in + 1, d_out]`.

@@ -16,14 +16,12 @@ use mead_abstraction::{Attribute, Identity, TransitionStats};
 use rand_chacha::rand_core::Rng;
 
 use super::AttentionModel;
-#[cfg(test)]
-use super::to_vec;
 use crate::dataset::{BatchSampler, TrainingSet};
 use crate::dense::Weights;
 use crate::init::{init_seeds, random_identity_vector};
 use crate::net::AttentionNet;
 #[cfg(test)]
-use crate::net::{PairBatch, VocabInputs};
+use crate::net::{PairBatch, VocabInputs, host};
 use crate::pair_loss::PairLoss;
 use crate::progress::RunningAccuracy;
 use crate::table_grad::{VocabParts, table_gradients};
@@ -327,7 +325,7 @@ impl AttentionModel {
         let z = self.net.pair_logits(s, vs, &batch);
         // BCE with logits on soft targets: (1 − ρ)·z − log σ(z).
         let loss = (rho_tensor.neg().add_scalar(1.0) * z.clone() - log_sigmoid(z.clone())).mean();
-        (loss, to_vec(z), rho)
+        (loss, host(z), rho)
     }
 
     /// The vocabulary rows' inputs as the plain pair-table forward takes them, on `device`.
@@ -431,7 +429,7 @@ fn fit_loop(config: &AttentionConfig, trainer: &mut impl Trainer) -> FitLoop {
             plateaus.push(accuracy);
             tracing::debug!(
                 steps,
-                accuracy = running.value(),
+                accuracy,
                 "world model at a local minimum: resetting the weights"
             );
             trainer.reset();
@@ -751,7 +749,7 @@ mod tests {
                 let inputs = m.vocab_inputs(&m.device);
                 let (loss, logits, rho) = m.reference_loss(&inputs, &data, indices);
                 let reference_loss = batch_loss_and_accuracy(&logits, &rho).0;
-                let device_loss = f64::from(to_vec(loss.clone())[0]);
+                let device_loss = f64::from(host(loss.clone())[0]);
                 let reference = m.net.gradients(&mut loss.backward());
                 let mut pair_loss = PairLoss::default();
                 let (compact, rows) = data.compact();
@@ -878,23 +876,36 @@ mod tests {
         }
     }
 
+    /// The fit loop on scripted batch accuracies (`before` until the first reset, then
+    /// `after` step by step, its last value from there on), with `min_steps` 10 and a
+    /// plateau patience of 50 steps.
+    fn scripted_fit(
+        max_steps: usize,
+        repeat_tolerance: f64,
+        before: f64,
+        after: &[f64],
+    ) -> FitLoop {
+        let config = AttentionConfig {
+            min_steps: 10,
+            max_steps,
+            plateau_patience: 50,
+            plateau_repeat_tolerance: repeat_tolerance,
+            ..AttentionConfig::default()
+        };
+        let mut trainer = Scripted {
+            before,
+            after: after.to_vec(),
+            resets: 0,
+            since_reset: 0,
+        };
+        fit_loop(&config, &mut trainer)
+    }
+
     #[test]
     fn a_lucky_first_batch_after_a_reset_does_not_end_the_fit() {
         // Stuck at 0.5 until a reset at step 50, past min_steps; the fresh weights' first batch
         // is all right by luck, then they get 0.6.
-        let config = AttentionConfig {
-            min_steps: 10,
-            max_steps: 300,
-            plateau_patience: 50,
-            ..AttentionConfig::default()
-        };
-        let mut trainer = Scripted {
-            before: 0.5,
-            after: vec![1.0, 0.6],
-            resets: 0,
-            since_reset: 0,
-        };
-        let end = fit_loop(&config, &mut trainer);
+        let end = scripted_fit(300, 0.0, 0.5, &[1.0, 0.6]);
         assert!(
             !end.converged && end.steps == 300 && end.accuracy < 0.7,
             "{end:?}"
@@ -906,46 +917,17 @@ mod tests {
     fn the_same_plateau_after_a_reset_ends_the_fit_when_asked() {
         // Stuck at 0.8 whatever the weights (stochastic outcomes): a local minimum, a reset,
         // the same plateau again.
-        let fit = |tolerance: f64| {
-            let config = AttentionConfig {
-                min_steps: 10,
-                max_steps: 3000,
-                plateau_patience: 50,
-                plateau_repeat_tolerance: tolerance,
-                ..AttentionConfig::default()
-            };
-            let mut trainer = Scripted {
-                before: 0.8,
-                after: vec![0.8],
-                resets: 0,
-                since_reset: 0,
-            };
-            fit_loop(&config, &mut trainer)
-        };
-        let on = fit(0.02);
+        let on = scripted_fit(3000, 0.02, 0.8, &[0.8]);
         assert!(!on.converged && on.resets == 1, "{on:?}");
         assert!(on.steps < 3000 && on.steps >= 100, "{on:?}");
         // Off (the paper's loop): reset after reset, to the cap.
-        let off = fit(0.0);
+        let off = scripted_fit(3000, 0.0, 0.8, &[0.8]);
         assert!(
             !off.converged && off.steps == 3000 && off.resets > 1,
             "{off:?}"
         );
         // A different plateau after the reset is not the same one: the loop goes on.
-        let config = AttentionConfig {
-            min_steps: 10,
-            max_steps: 300,
-            plateau_patience: 50,
-            plateau_repeat_tolerance: 0.02,
-            ..AttentionConfig::default()
-        };
-        let mut trainer = Scripted {
-            before: 0.5,
-            after: vec![0.7],
-            resets: 0,
-            since_reset: 0,
-        };
-        let end = fit_loop(&config, &mut trainer);
+        let end = scripted_fit(300, 0.02, 0.5, &[0.7]);
         assert!(end.resets >= 2 && end.steps < 300, "{end:?}");
     }
 
@@ -953,19 +935,7 @@ mod tests {
     fn fresh_weights_that_are_good_end_the_fit_after_a_horizon_of_batches() {
         // The same reset at step 50; the fresh weights get 0.97 on every batch: the fit ends
         // once the running accuracy has seen ⌈1/(1 − 0.99)⌉ = 100 of their batches.
-        let config = AttentionConfig {
-            min_steps: 10,
-            max_steps: 1000,
-            plateau_patience: 50,
-            ..AttentionConfig::default()
-        };
-        let mut trainer = Scripted {
-            before: 0.5,
-            after: vec![0.97],
-            resets: 0,
-            since_reset: 0,
-        };
-        let end = fit_loop(&config, &mut trainer);
+        let end = scripted_fit(1000, 0.0, 0.5, &[0.97]);
         assert!(end.converged && end.resets == 1, "{end:?}");
         assert_eq!(end.steps, 50 + 100, "{end:?}");
         assert!((end.accuracy - 0.97).abs() < 1e-9, "{end:?}");
