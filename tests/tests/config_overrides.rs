@@ -5,8 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
+use mead_abstraction::rng::{below, component_rng};
 use mead_experiments::{Existing, ExperimentConfig, RunOptions, run_seed};
-use proptest::prelude::*;
 use toml::Value;
 
 /// A smoke-sized MEAD run whose every other component is smoke-sized too, so that any
@@ -111,7 +111,7 @@ const STRINGS: &[&str] = &[
 const ARRAYS: &[&str] = &["[0]", "[8]", "[]", "[8, 8]"];
 
 /// A value for a key whose default is `default`: of its type when `same_type`, else of any.
-fn value(default: &Value, same_type: bool, pick: usize) -> &'static str {
+fn value(default: &Value, same_type: bool, pick: u32) -> &'static str {
     let pool: Vec<&'static str> = match (same_type, default) {
         (true, Value::Integer(_)) => INTEGERS.to_vec(),
         (true, Value::Float(_)) => FLOATS.to_vec(),
@@ -120,7 +120,7 @@ fn value(default: &Value, same_type: bool, pick: usize) -> &'static str {
         (true, Value::Array(_)) => ARRAYS.to_vec(),
         _ => [INTEGERS, FLOATS, BOOLS, STRINGS, ARRAYS].concat(),
     };
-    pool[pick % pool.len()]
+    pool[pick as usize % pool.len()]
 }
 
 /// Whether `message` names a key in backquotes or in an override.
@@ -152,17 +152,17 @@ enum Outcome {
     Stopped,
 }
 
-fn check(sets: &[String], out: &Path) -> Result<Outcome, TestCaseError> {
+fn check(sets: &[String], out: &Path) -> Outcome {
     match ExperimentConfig::from_str_with(BASE, "base.toml", sets) {
         Err(e) => {
             let message = e.to_string();
-            prop_assert!(names_a_key(&message, sets), "{sets:?}: {message}");
-            prop_assert!(
+            assert!(names_a_key(&message, sets), "{sets:?}: {message}");
+            assert!(
                 !out.exists(),
                 "{sets:?}: a refused config left {}",
                 out.display()
             );
-            Ok(Outcome::Refused)
+            Outcome::Refused
         }
         Ok(config) => {
             let opts = RunOptions {
@@ -172,14 +172,14 @@ fn check(sets: &[String], out: &Path) -> Result<Outcome, TestCaseError> {
                 ..RunOptions::new(out)
             };
             match run_seed(&config, config.seeds[0], &opts) {
-                Ok(()) => Ok(Outcome::Ran),
+                Ok(()) => Outcome::Ran,
                 Err(e) => {
                     let message = e.to_string();
-                    prop_assert!(
+                    assert!(
                         names_a_key(&message, sets),
                         "{sets:?}: accepted, then {message}"
                     );
-                    Ok(Outcome::Stopped)
+                    Outcome::Stopped
                 }
             }
         }
@@ -188,35 +188,28 @@ fn check(sets: &[String], out: &Path) -> Result<Outcome, TestCaseError> {
 
 #[test]
 fn an_override_is_refused_naming_a_key_or_the_run_starts() {
-    // A fixed seed, chosen before any result was seen: CI runs the same 40 cases every time.
-    let config = ProptestConfig {
-        cases: 40,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(15),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    };
+    // A fixed stream, chosen before any result was seen: CI runs the same 40 cases every time.
+    let mut rng = component_rng(15, "an_override_is_refused_naming_a_key_or_the_run_starts");
     let keys = keys();
-    let outcomes = std::sync::Mutex::new(Vec::new());
-    let strategy = prop::collection::vec((0..usize::MAX, any::<bool>(), 0..usize::MAX), 1..3);
-    proptest::test_runner::TestRunner::new(config)
-        .run(&strategy, |picks| {
-            let sets: Vec<String> = picks
-                .iter()
-                .map(|&(k, same, v)| {
-                    let (key, default) = &keys[k % keys.len()];
-                    format!("{key}={}", value(default, same, v))
-                })
-                .collect();
-            let case = mead_abstraction::rng::fnv1a64(sets.join(" ").as_bytes());
-            let out = scratch(&format!("{case:x}"));
-            let result = check(&sets, &out);
-            let _ = std::fs::remove_dir_all(&out);
-            outcomes.lock().unwrap().push(result?);
-            Ok(())
-        })
-        .unwrap();
+    let mut outcomes = Vec::new();
+    for _ in 0..40 {
+        let sets: Vec<String> = (0..1 + below(&mut rng, 2))
+            .map(|_| {
+                let (key, default) = &keys[below(&mut rng, keys.len() as u32) as usize];
+                let same_type = below(&mut rng, 2) == 1;
+                format!(
+                    "{key}={}",
+                    value(default, same_type, below(&mut rng, 1 << 16))
+                )
+            })
+            .collect();
+        let case = mead_abstraction::rng::fnv1a64(sets.join(" ").as_bytes());
+        let out = scratch(&format!("{case:x}"));
+        let outcome = check(&sets, &out);
+        let _ = std::fs::remove_dir_all(&out);
+        outcomes.push(outcome);
+    }
     // Both paths were exercised: some overrides were refused and some runs started.
-    let outcomes = outcomes.into_inner().unwrap();
     let count = |o: Outcome| outcomes.iter().filter(|x| **x == o).count();
     let (refused, ran) = (count(Outcome::Refused), count(Outcome::Ran));
     assert!(

@@ -238,11 +238,10 @@ mod tests {
     use super::*;
     use crate::SingleItemBehaviours;
     use crate::toy::{
-        ATTRIBUTES, CountingModel, MapModel, TableModel, behaviour, item, num_behaviours,
-        num_states, state,
+        ATTRIBUTES, CASES, Cases, CountingModel, MapModel, TableModel, behaviour, item,
+        num_behaviours, num_states, state,
     };
     use mead_abstraction::Attribute;
-    use proptest::prelude::*;
 
     const ALL: SingleItemBehaviours = SingleItemBehaviours {
         num_attributes: ATTRIBUTES,
@@ -397,23 +396,35 @@ mod tests {
     }
 
     /// A probability: impossible, below the cut-off, exactly at it, likely, or certain.
-    fn prob() -> impl Strategy<Value = f64> {
-        prop_oneof![
-            2 => Just(0.0),
-            2 => 0.0..0.1f64,
-            1 => Just(0.1),
-            4 => 0.1..1.0f64,
-            1 => Just(1.0),
-        ]
+    fn prob(cases: &mut Cases) -> f64 {
+        match cases.below(10) {
+            0 | 1 => 0.0,
+            2 | 3 => 0.1 * cases.unit(),
+            4 => 0.1,
+            5..=8 => 0.1 + 0.9 * cases.unit(),
+            _ => 1.0,
+        }
     }
 
-    fn goal(n_items: u32) -> impl Strategy<Value = Goal> {
-        let item = (0..n_items, 0..ATTRIBUTES as u8).prop_map(|(i, a)| Goal::item(item(i, a)));
-        prop_oneof![
-            item.clone(),
-            (item.clone(), item).prop_map(|(a, b)| Goal::All(vec![a, b])),
-            (0..ATTRIBUTES as u8).prop_map(|a| Goal::any_with(Attribute(a))),
-        ]
+    /// A goal over `n_items` toy items: one item, two items, or any item with an attribute.
+    fn goal(cases: &mut Cases, n_items: usize) -> Goal {
+        let item_goal =
+            |c: &mut Cases| Goal::item(item(c.below(n_items) as u32, c.below(ATTRIBUTES) as u8));
+        match cases.below(3) {
+            0 => item_goal(cases),
+            1 => Goal::All(vec![item_goal(cases), item_goal(cases)]),
+            _ => Goal::any_with(Attribute(cases.below(ATTRIBUTES) as u8)),
+        }
+    }
+
+    /// A random case over `n_items` items: the model's table, the start and the goal.
+    fn random_case(cases: &mut Cases, n_items: usize) -> (TableModel, AbstractState, Goal) {
+        let table = (0..num_states(n_items) * num_behaviours(n_items))
+            .map(|_| prob(cases))
+            .collect();
+        let start = state(&cases.attrs(n_items));
+        let goal = goal(cases, n_items);
+        (TableModel { table, n_items }, start, goal)
     }
 
     /// Checks the plan against the model and the brute force.
@@ -423,58 +434,60 @@ mod tests {
         start: &AbstractState,
         goal: &Goal,
         depth: usize,
-    ) -> Result<(), TestCaseError> {
+    ) {
         let config = config(0.1, 10_000);
         let plan = plan_to_goal(model, candidates, start, goal, &config);
         let best = brute_force(model, candidates, start, goal, config.min_prob, depth);
-        prop_assert_eq!(plan.is_some(), best.is_some());
+        let case = format!("from {start:?} to {goal:?}");
+        assert_eq!(plan.is_some(), best.is_some(), "{case}");
         if let (Some(plan), Some(best)) = (plan, best) {
-            prop_assert!(
+            assert!(
                 (plan.success_prob - best).abs() <= 1e-9 * best.max(1e-300),
-                "plan {} vs brute force {}",
+                "{case}: plan {} vs brute force {}",
                 plan.success_prob,
                 best
             );
-            prop_assert_eq!(plan.states.len(), plan.behaviours.len() + 1);
-            prop_assert!(goal.is_reached(plan.states.last().unwrap()));
+            assert_eq!(plan.states.len(), plan.behaviours.len() + 1, "{case}");
+            assert!(goal.is_reached(plan.states.last().unwrap()), "{case}");
             let mut product = 1.0;
             for (i, b) in plan.behaviours.iter().enumerate() {
                 let p = model.prob(&plan.states[i], b);
-                prop_assert!(p >= config.min_prob);
-                prop_assert!(candidates.candidates(&plan.states[i]).contains(b));
-                prop_assert_eq!(plan.states[i].apply(b), Some(plan.states[i + 1].clone()));
+                assert!(p >= config.min_prob, "{case}");
+                assert!(candidates.candidates(&plan.states[i]).contains(b), "{case}");
+                let next = Some(plan.states[i + 1].clone());
+                assert_eq!(plan.states[i].apply(b), next, "{case}");
                 product *= p.min(1.0);
             }
-            prop_assert!((product - plan.success_prob).abs() <= 1e-12);
+            assert!((product - plan.success_prob).abs() <= 1e-12, "{case}");
         }
-        Ok(())
     }
 
-    proptest! {
-        /// Two items, every behaviour allowed (so the graph has cycles): 9 states, so the best
-        /// path is among the sequences of at most 8 steps, and the brute force enumerates them all.
-        #[test]
-        fn dijkstra_finds_the_most_probable_path_in_cyclic_two_item_worlds(
-            table in proptest::collection::vec(prob(), num_states(2) * num_behaviours(2)),
-            start in proptest::collection::vec(0..ATTRIBUTES as u8, 2),
-            goal in goal(2),
-        ) {
-            let model = TableModel { table, n_items: 2 };
-            check(&model, &ALL, &state(&start), &goal, num_states(2) - 1)?;
+    /// Two items, every behaviour allowed (so the graph has cycles): 9 states, so the best path
+    /// is among the sequences of at most 8 steps, and the brute force enumerates them all.
+    #[test]
+    fn dijkstra_finds_the_most_probable_path_in_cyclic_two_item_worlds() {
+        let mut cases =
+            Cases::new("dijkstra_finds_the_most_probable_path_in_cyclic_two_item_worlds");
+        for _ in 0..CASES {
+            let (model, start, goal) = random_case(&mut cases, 2);
+            check(&model, &ALL, &start, &goal, num_states(2) - 1);
         }
+    }
 
-        /// Three items whose attributes only rise (0 → 1 → 2): every path has at most 6 steps.
-        #[test]
-        fn dijkstra_finds_the_most_probable_path_in_three_item_progressions(
-            table in proptest::collection::vec(prob(), num_states(3) * num_behaviours(3)),
-            start in proptest::collection::vec(0..ATTRIBUTES as u8, 3),
-            goal in goal(3),
-        ) {
-            let model = TableModel { table, n_items: 3 };
-            let rising = |x: &AbstractState| -> Vec<Behaviour> {
-                ALL.candidates(x).into_iter().filter(|b| b.to > b.item.attribute).collect()
-            };
-            check(&model, &rising, &state(&start), &goal, 2 * 3)?;
+    /// Three items whose attributes only rise (0 → 1 → 2): every path has at most 6 steps.
+    #[test]
+    fn dijkstra_finds_the_most_probable_path_in_three_item_progressions() {
+        let mut cases =
+            Cases::new("dijkstra_finds_the_most_probable_path_in_three_item_progressions");
+        let rising = |x: &AbstractState| -> Vec<Behaviour> {
+            ALL.candidates(x)
+                .into_iter()
+                .filter(|b| b.to > b.item.attribute)
+                .collect()
+        };
+        for _ in 0..CASES {
+            let (model, start, goal) = random_case(&mut cases, 3);
+            check(&model, &rising, &start, &goal, 2 * 3);
         }
     }
 }

@@ -382,12 +382,11 @@ mod tests {
 
     use super::*;
     use crate::toy::{
-        ATTRIBUTES, CountingModel, MapModel, TableModel, behaviour, behaviour_code, num_behaviours,
-        num_states, state,
+        ATTRIBUTES, CASES, Cases, CountingModel, MapModel, TableModel, behaviour, behaviour_code,
+        num_behaviours, num_states, state,
     };
     use crate::{SingleItemBehaviours, intrinsic_reward};
     use mead_abstraction::TransitionStats;
-    use proptest::prelude::*;
 
     const ALL: SingleItemBehaviours = SingleItemBehaviours {
         num_attributes: ATTRIBUTES,
@@ -597,38 +596,46 @@ mod tests {
         assert_ne!(run(5), run(6));
     }
 
-    proptest! {
-        #[test]
-        fn mcts_never_proposes_a_behaviour_outside_the_candidates(
-            table in proptest::collection::vec(0.0..=1.0f64, num_states(2) * num_behaviours(2)),
-            mask in proptest::collection::vec(any::<bool>(), num_behaviours(2)),
-            start in proptest::collection::vec(0..ATTRIBUTES as u8, 2),
-            records in proptest::collection::vec(
-                (proptest::collection::vec(0..ATTRIBUTES as u8, 2), 0..2u32, 0..ATTRIBUTES as u8, any::<bool>()),
-                0..40,
-            ),
-            simulations in 1..24usize,
-            depth in 1..7usize,
-            valid_edge in 0.0..1.0f64,
-            random_behaviour in 0.0..=1.0f64,
-            seed in any::<u64>(),
-        ) {
+    #[test]
+    fn mcts_never_proposes_a_behaviour_outside_the_candidates() {
+        let mut cases = Cases::new("mcts_never_proposes_a_behaviour_outside_the_candidates");
+        for case in 0..CASES {
+            let table = (0..num_states(2) * num_behaviours(2))
+                .map(|_| cases.unit())
+                .collect();
+            let mask: Vec<bool> = (0..num_behaviours(2)).map(|_| cases.coin()).collect();
+            let start = state(&cases.attrs(2));
+            let mut stats = TransitionStats::new();
+            for _ in 0..cases.below(40) {
+                let attrs = cases.attrs(2);
+                let id = cases.below(2);
+                let to = cases.below(ATTRIBUTES) as u8;
+                let b = behaviour(id as u32, attrs[id], to);
+                stats.record(&state(&attrs), &b, cases.coin());
+            }
+            let config = MctsConfig {
+                simulations: 1 + cases.below(23),
+                depth: 1 + cases.below(6),
+                valid_edge: cases.unit(),
+                random_behaviour: cases.unit(),
+                ..MctsConfig::default()
+            };
             let model = TableModel { table, n_items: 2 };
             let candidates = |x: &AbstractState| -> Vec<Behaviour> {
-                ALL.candidates(x).into_iter().filter(|b| mask[behaviour_code(b)]).collect()
+                ALL.candidates(x)
+                    .into_iter()
+                    .filter(|b| mask[behaviour_code(b)])
+                    .collect()
             };
-            let mut stats = TransitionStats::new();
-            for (attrs, id, to, success) in records {
-                stats.record(&state(&attrs), &behaviour(id, attrs[id as usize], to), success);
-            }
-            let config = MctsConfig { simulations, depth, valid_edge, random_behaviour, ..MctsConfig::default() };
-            let mut mcts = Mcts::new(config, seed);
-            let start = state(&start);
+            let mut mcts = Mcts::new(config, cases.seed());
             let allowed = candidates(&start);
             for _ in 0..5 {
                 match mcts.choose(&model, &candidates, &stats, &start) {
-                    Some(b) => prop_assert!(allowed.contains(&b), "{b} not in {allowed:?}"),
-                    None => prop_assert!(allowed.is_empty()),
+                    Some(b) => assert!(allowed.contains(&b), "case {case}: {b} not in {allowed:?}"),
+                    None => assert!(
+                        allowed.is_empty(),
+                        "case {case}: no choice from {allowed:?}"
+                    ),
                 }
             }
         }

@@ -3,7 +3,47 @@
 use std::cell::Cell;
 use std::collections::BTreeMap;
 
+use mead_abstraction::rng::{ComponentRng, below, component_rng, unit};
 use mead_abstraction::{AbstractState, Attribute, Behaviour, Identity, Item, SuccessModel};
+
+/// How many random cases each property test checks.
+pub(crate) const CASES: usize = 256;
+
+/// Random test cases from a fixed ChaCha stream named after the test, so every run checks the
+/// same cases and a failure names the case that broke.
+pub(crate) struct Cases(ComponentRng);
+
+impl Cases {
+    /// The stream of cases of the test `name`.
+    pub fn new(name: &str) -> Self {
+        Self(component_rng(0, name))
+    }
+
+    /// A uniform integer in `0..n`.
+    pub fn below(&mut self, n: usize) -> usize {
+        below(&mut self.0, n as u32) as usize
+    }
+
+    /// A uniform float in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        unit(&mut self.0)
+    }
+
+    /// A fair coin.
+    pub fn coin(&mut self) -> bool {
+        self.below(2) == 1
+    }
+
+    /// A uniform `u64`.
+    pub fn seed(&mut self) -> u64 {
+        rand_chacha::rand_core::Rng::next_u64(&mut self.0)
+    }
+
+    /// `n` uniform toy attributes.
+    pub fn attrs(&mut self, n: usize) -> Vec<u8> {
+        (0..n).map(|_| self.below(ATTRIBUTES) as u8).collect()
+    }
+}
 
 /// The size of the toy attribute vocabulary.
 pub(crate) const ATTRIBUTES: usize = 3;
