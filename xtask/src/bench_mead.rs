@@ -232,13 +232,15 @@ pub fn run(o: &Options) -> Result<()> {
     let dijkstra_per_s = per_second(plans, t);
 
     println!(
-        "fit: {} steps to accuracy {:.3} in {:.1}s; optimizer {steps_per_s:.1} steps/s ({timed} more steps, batch {} of {} pairs, vocabulary {vocabulary} rows of which the data uses {}, {} slots)",
+        "fit: {} steps to accuracy {:.3} in {:.1}s; optimizer {steps_per_s:.1} steps/s ({timed} more steps, batch {} of {} pairs, vocabulary {vocabulary} rows of which the data uses {}: {} behaviour targets, {} items; {} slots)",
         fit.steps,
         fit.accuracy,
         fit.seconds,
         shape.batch,
         stats.len(),
         shape.rows,
+        shape.queries,
+        shape.keys,
         shape.slots
     );
     let flops = shape.flops();

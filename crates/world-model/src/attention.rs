@@ -145,12 +145,14 @@ impl AttentionModel {
     /// once the model has fitted or trained on them (so that its vocabulary covers them):
     /// batches of up to `max_batch` pairs, slots for the longest state.
     pub fn step_shape(&self, stats: &TransitionStats) -> StepShape {
-        let (data, rows) =
+        let (data, held) =
             TrainingSet::from_stats(stats, &self.vocabulary, self.config.rho_epsilon).compact();
         StepShape {
             identities: self.vocabulary.num_identities(),
             attributes: self.vocabulary.num_attributes(),
-            rows: rows.len(),
+            rows: held.rows.len(),
+            queries: held.queries,
+            keys: held.keys,
             slots: data.slots,
             identity_dim: self.config.identity_dim,
             d_hidden: self.config.d_hidden,

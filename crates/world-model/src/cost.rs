@@ -22,6 +22,10 @@ pub struct StepShape {
     /// R, the vocabulary rows the data uses (its items and its behaviours' targets), the rows
     /// of the factored step's tables; at most V.
     pub rows: usize,
+    /// Q, the held rows that are behaviours' targets (the scores' queries).
+    pub queries: usize,
+    /// K, the held rows that are states' items (the scores' keys and the values).
+    pub keys: usize,
     /// Width of an identity embedding; an item vector has d_in = 2 × `identity_dim` entries.
     pub identity_dim: usize,
     /// Width of the shared MLP's layers.
@@ -96,44 +100,45 @@ impl StepShape {
     }
 
     /// Every matrix product of one factored step, forward then backward. With D = identities +
-    /// attributes distinct first-layer rows, R held rows and h̃ = [h ‖ 1] (H′ = d_hidden + 1
-    /// columns): forward Y = X_d·W₁ (`[D, d_in]·[d_in, H]`), the rows' pre-activations
-    /// spread·Y (`[R, D]·[D, H]`), the second layer, M = W̃_q·W̃_kᵀ (`[H′, d_k]·[d_k, H′]`),
-    /// G = h̃·M, S = G·h̃ᵀ (`[R, H′]·[H′, R]`), c = W̃_v·w_out and vs = h̃·c; backward both
-    /// factors' gradients of each, except the constant inputs' (spread, and X_d for frozen
-    /// embeddings).
+    /// attributes distinct first-layer rows, R held rows of which Q queries and K keys, and
+    /// h̃ = [h ‖ 1] (H′ = d_hidden + 1 columns): forward Y = X_d·W₁ (`[D, d_in]·[d_in, H]`),
+    /// M = W̃_q·W̃_kᵀ (`[H′, d_k]·[d_k, H′]`), the rows' pre-activations spread·Y
+    /// (`[R, D]·[D, H]`), the second layer, c = W̃_v·w_out, G = h̃_k·Mᵀ (`[K, H′]·[H′, H′]`),
+    /// S = h̃_q·Gᵀ (`[Q, H′]·[H′, K]`) and vs = h̃_k·c; backward both factors' gradients of
+    /// each, except the constant inputs' (spread, and X_d for frozen embeddings).
     pub fn gemms(&self) -> Vec<Gemm> {
         let g = |m, k, n| Gemm { m, k, n };
         let (v, d_in, h, dk) = (self.rows, self.d_in(), self.d_hidden, self.d_k);
         let (d, ht) = (self.identities + self.attributes, self.d_hidden + 1);
+        let (q, k) = (self.queries, self.keys);
         let mut out = vec![
             // Forward.
             g(d, d_in, h),
+            g(ht, dk, ht),
             g(v, d, h),
             g(v, h, h),
-            g(ht, dk, ht),
-            g(v, ht, ht),
-            g(v, ht, v),
             g(ht, dk, 1),
-            g(v, ht, 1),
+            g(k, ht, ht),
+            g(q, ht, k),
+            g(k, ht, 1),
             // Backward, last product first.
-            g(v, 1, ht),
-            g(ht, v, 1),
+            g(q, k, ht),
+            g(k, q, ht),
+            g(ht, k, 1),
             g(ht, 1, dk),
             g(dk, ht, 1),
-            g(v, v, ht),
-            g(v, v, ht),
-            g(v, ht, ht),
-            g(ht, v, ht),
+            g(ht, k, ht),
             g(ht, ht, dk),
-            g(dk, ht, ht),
-            g(v, h, h),
+            g(ht, ht, dk),
+            g(k, ht, ht),
+            g(k, 1, ht),
             g(h, v, h),
+            g(v, h, h),
             g(d, v, h),
             g(d_in, d, h),
         ];
         if self.trainable_identities {
-            out.push(g(d, h, d_in));
+            out.push(g(self.identities, h, self.identity_dim));
         }
         out
     }
@@ -220,6 +225,8 @@ mod tests {
             identities: 32,
             attributes: 6,
             rows: 192,
+            queries: 160,
+            keys: 96,
             identity_dim: 300,
             d_hidden: 128,
             d_k: 256,
@@ -233,21 +240,22 @@ mod tests {
     fn the_counts_follow_the_shapes() {
         let s = freeze_wand();
         let (v, d_in, h, dk, d, ht) = (192.0, 600.0, 128.0, 256.0, 38.0, 129.0);
+        let (q, k) = (160.0, 96.0);
         // Forward products once, backward twice, except the constant factors' gradients.
         let macs = 2.0 * d * d_in * h
             + 2.0 * v * d * h
             + 3.0 * v * h * h
             + 3.0 * ht * dk * ht
-            + 3.0 * v * ht * ht
-            + 3.0 * v * ht * v
+            + 3.0 * k * ht * ht
+            + 3.0 * q * ht * k
             + 3.0 * ht * dk
-            + 3.0 * v * ht;
+            + 3.0 * k * ht;
         let flops = s.flops();
         assert_eq!(flops.gemm, 2.0 * macs);
         assert_eq!(flops.pairs, 14.0 * 2048.0 * 10.0 + 20.0 * 2048.0);
         assert_eq!(s.weights(), 76_928 + 16_512 + 3 * 33_024 + 257);
         assert_eq!(flops.optimizer, 12.0 * s.weights() as f64);
-        assert!((flops.gemm / 1e6 - 107.9).abs() < 0.1, "{}", flops.gemm);
+        assert!((flops.gemm / 1e6 - 81.6).abs() < 0.1, "{}", flops.gemm);
         // The plain form: enc1 forward and weight gradient, enc2, K/Q/V, vs and S three times.
         let plain = 2.0 * v * d_in * h + 3.0 * (v * h * h + 3.0 * v * h * dk + v * dk + v * v * dk);
         assert_eq!(s.plain_form_flops(), 2.0 * plain);
@@ -257,7 +265,7 @@ mod tests {
             trainable_identities: true,
             ..s
         };
-        assert_eq!(t.flops().gemm - flops.gemm, 2.0 * d * h * d_in);
+        assert_eq!(t.flops().gemm - flops.gemm, 2.0 * 32.0 * h * 300.0);
         assert_eq!(
             t.plain_form_flops() - s.plain_form_flops(),
             2.0 * v * h * d_in

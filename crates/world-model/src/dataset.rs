@@ -10,6 +10,20 @@ use crate::Vocabulary;
 #[cfg(test)]
 use crate::net::{PairBatch, SecondQuery};
 
+/// The vocabulary rows a fit's tables hold ([`TrainingSet::compact`]): the query rows (the
+/// behaviours' targets) and the key rows (the states' items), ordered query-only rows, then
+/// rows that are both, then key-only rows, so that the queries and the keys are each one
+/// contiguous block.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct HeldRows {
+    /// The vocabulary rows, in table order.
+    pub rows: Vec<u32>,
+    /// The query rows are the first `queries` of `rows`.
+    pub queries: usize,
+    /// The key rows are the last `keys` of `rows`.
+    pub keys: usize,
+}
+
 /// The unique (X, b) pairs as vocabulary rows, padded to the longest state.
 #[derive(Clone, Debug)]
 pub(crate) struct TrainingSet {
@@ -96,38 +110,57 @@ impl TrainingSet {
         self.rho.len()
     }
 
-    /// The same pairs with their rows renumbered into the vocabulary rows they use, and
-    /// those rows in order: the tables of a fit need only these (a row no item or behaviour
-    /// of the data takes gets no score, value or gradient). Padded slots point at the first
-    /// used row.
-    pub fn compact(&self) -> (Self, Vec<u32>) {
-        let mut used: Vec<u32> = self.behaviour_rows.clone();
-        used.extend(self.second_rows.iter().flatten());
+    /// The same pairs on the vocabulary rows they use, and those rows ([`HeldRows`]): the
+    /// tables of a fit need only these (a row no item or behaviour of the data takes gets no
+    /// score, value or gradient), and the scores only between a query row and a key row. The
+    /// compact set's behaviour rows count from the first query row, its item rows from the
+    /// first key row; padded slots hold key 0.
+    pub fn compact(&self) -> (Self, HeldRows) {
+        let mut queries: Vec<u32> = self.behaviour_rows.clone();
+        queries.extend(self.second_rows.iter().flatten());
+        queries.sort_unstable();
+        queries.dedup();
+        let mut keys = Vec::new();
         for (i, &len) in self.lengths.iter().enumerate() {
             let start = i * self.slots;
-            used.extend_from_slice(&self.item_rows[start..start + len as usize]);
+            keys.extend_from_slice(&self.item_rows[start..start + len as usize]);
         }
-        used.sort_unstable();
-        used.dedup();
-        let local = |row: u32| {
-            used.binary_search(&row)
-                .map_or(0, |at| u32::try_from(at).expect("fewer than 2³² rows"))
+        keys.sort_unstable();
+        keys.dedup();
+        if keys.is_empty() {
+            // Only empty states: one key row keeps the tables non-empty (it gets no gradient).
+            keys.extend(queries.first());
+        }
+        let is_key = |row: &u32| keys.binary_search(row).is_ok();
+        let mut rows: Vec<u32> = queries.iter().copied().filter(|r| !is_key(r)).collect();
+        rows.extend(queries.iter().copied().filter(is_key));
+        rows.extend(keys.iter().filter(|r| queries.binary_search(r).is_err()));
+        let held = HeldRows {
+            queries: queries.len(),
+            keys: keys.len(),
+            rows,
         };
+        let mut at = vec![0u32; held.rows.iter().max().map_or(0, |&m| m as usize + 1)];
+        for (i, &row) in held.rows.iter().enumerate() {
+            at[row as usize] = u32::try_from(i).expect("fewer than 2³² rows");
+        }
+        let first_key = (held.rows.len() - held.keys) as u32;
+        let query = |row: u32| at[row as usize];
         let compact = Self {
             slots: self.slots,
             item_rows: self
                 .item_rows
                 .iter()
                 .zip(&self.pad)
-                .map(|(&row, &pad)| if pad { 0 } else { local(row) })
+                .map(|(&row, &pad)| if pad { 0 } else { at[row as usize] - first_key })
                 .collect(),
             pad: self.pad.clone(),
             lengths: self.lengths.clone(),
-            behaviour_rows: self.behaviour_rows.iter().map(|&r| local(r)).collect(),
-            second_rows: self.second_rows.iter().map(|r| r.map(local)).collect(),
+            behaviour_rows: self.behaviour_rows.iter().map(|&r| query(r)).collect(),
+            second_rows: self.second_rows.iter().map(|r| r.map(query)).collect(),
             rho: self.rho.clone(),
         };
-        (compact, used)
+        (compact, held)
     }
 
     /// The pairs `indices` as tensors on `device`, for a vocabulary of `rows` rows, with
@@ -272,22 +305,45 @@ mod tests {
             &Behaviour::new(item(3, 0), Attribute(2)),
             false,
         );
+        // (3, 1) is both a behaviour's target and an item.
+        stats.record(
+            &AbstractState::new([item(3, 1)]),
+            &Behaviour::new(item(3, 1), Attribute(2)),
+            true,
+        );
         let mut vocab = Vocabulary::new(3, 4, IdentityEmbeddingKind::FrozenText);
         vocab
             .insert_stats(&stats, &|_| "thing".into(), &HashedTextEmbedder::new(4))
             .unwrap();
         let set = TrainingSet::from_stats(&stats, &vocab, 1e-3);
-        let (compact, rows) = set.compact();
-        // Used: items (1, 2), (3, 0) and behaviour targets (3, 1), (3, 2), of 2 × 3 rows.
+        let (compact, held) = set.compact();
+        // Used: items (1, 2), (3, 0), (3, 1) and behaviour targets (3, 1), (3, 2), of 2 × 3
+        // rows; (3, 1) sits between the query-only and the key-only rows.
         assert_eq!(vocab.len(), 6);
-        assert_eq!(rows.len(), 4);
+        assert_eq!((held.rows.len(), held.queries, held.keys), (4, 2, 3));
+        let keys = &held.rows[held.rows.len() - held.keys..];
+        let sorted = |rows: &[u32]| {
+            let mut rows = rows.to_vec();
+            rows.sort_unstable();
+            rows.dedup();
+            rows
+        };
+        assert_eq!(
+            sorted(&held.rows[..held.queries]),
+            sorted(&set.behaviour_rows)
+        );
+        let items: Vec<u32> = (0..set.item_rows.len())
+            .filter(|&slot| !set.pad[slot])
+            .map(|slot| set.item_rows[slot])
+            .collect();
+        assert_eq!(sorted(keys), sorted(&items));
         for (slot, (&g, &l)) in set.item_rows.iter().zip(&compact.item_rows).enumerate() {
             if !set.pad[slot] {
-                assert_eq!(rows[l as usize], g);
+                assert_eq!(keys[l as usize], g);
             }
         }
         for (&g, &l) in set.behaviour_rows.iter().zip(&compact.behaviour_rows) {
-            assert_eq!(rows[l as usize], g);
+            assert_eq!(held.rows[l as usize], g);
         }
         assert_eq!((compact.pad, compact.lengths), (set.pad, set.lengths));
     }

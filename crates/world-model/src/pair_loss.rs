@@ -1,16 +1,14 @@
 //! The pair-table tail of an optimizer step on the host: each (X, b) pair of the batch gathers
 //! its scores S[b, item_j] and values vs[item_j] from the tables, then the masked softmax over
 //! the item slots, the logit, the BCE against ρ and their gradient with respect to the tables,
-//! in one pass over the batch.
+//! in one pass over the batch ([`table_grad`](crate::table_grad) takes it back through the
+//! network).
 //!
-//! The network's part of the step stays on burn's autodiff graph: the gradient computed here
-//! is fed back as the constant weights of the linear surrogate
-//! Σ S ⊙ ∂L/∂S + Σ vs ⊙ ∂L/∂vs + bias · ∂L/∂bias, whose gradient with respect to every weight
-//! is exactly the loss's (chain rule). Per pair the math is the burn form's
+//! Per pair the math is the plain burn form's
 //! ([`AttentionNet::pair_logits`](crate::net::AttentionNet::pair_logits) and the BCE of the
-//! fit): padded slots get no weight (the burn form masks them with −1e9, whose
-//! exponential is exactly 0 in f32), an empty state's logit is the output bias, and a
-//! two-item behaviour adds its second change's scores (its query is q(c₁) + q(c₂)).
+//! fit): padded slots get no weight (the burn form masks them with −1e9, whose exponential is
+//! exactly 0 in f32), an empty state's logit is the output bias, and a two-item behaviour adds
+//! its second change's scores (its query is q(c₁) + q(c₂)).
 
 use crate::dataset::TrainingSet;
 
@@ -22,9 +20,9 @@ pub(crate) struct PairLoss {
     pub logits: Vec<f32>,
     /// `[pairs]` the targets ρ.
     pub targets: Vec<f32>,
-    /// `[R·R]` ∂L/∂S over the R rows of the tables, behaviour-major (`S[b·R + j]`).
+    /// `[Q·K]` ∂L/∂S over the tables' Q query and K key rows, query-major (`S[b·K + j]`).
     pub grad_s: Vec<f32>,
-    /// `[R]` ∂L/∂vs.
+    /// `[K]` ∂L/∂vs.
     pub grad_vs: Vec<f32>,
     /// ∂L/∂bias.
     pub grad_bias: f64,
@@ -33,30 +31,30 @@ pub(crate) struct PairLoss {
 }
 
 impl PairLoss {
-    /// Runs the pairs `indices` of `data` through the tables `s` (`[rows·rows]`), `vs`
-    /// (`[rows]`) and `bias`: fills the logits, the targets and the gradient of the batch's
+    /// Runs the pairs `indices` of `data` (compacted: behaviours on query rows, items on key
+    /// rows) through the tables `s` (`[queries·keys]`), `vs` (`[keys]`) and `bias`: fills the logits, the targets and the gradient of the batch's
     /// mean BCE (1 − ρ)·z − log σ(z). The softmax runs in f32 as the burn form's does; the
     /// logit's weighted sum and ∂L/∂z in f64.
     pub fn compute(
         &mut self,
         data: &TrainingSet,
         indices: &[u32],
-        rows: usize,
+        (queries, keys): (usize, usize),
         tables: (&[f32], &[f32], f32),
     ) {
         let (s, vs, bias) = tables;
         assert_eq!(
             (s.len(), vs.len()),
-            (rows * rows, rows),
-            "tables of `rows` rows"
+            (queries * keys, keys),
+            "tables of `queries` × `keys` rows"
         );
         let slots = data.slots;
         self.logits.clear();
         self.targets.clear();
         self.grad_s.clear();
-        self.grad_s.resize(rows * rows, 0.0);
+        self.grad_s.resize(queries * keys, 0.0);
         self.grad_vs.clear();
-        self.grad_vs.resize(rows, 0.0);
+        self.grad_vs.resize(keys, 0.0);
         self.weights.resize(slots, 0.0);
         let scale = 1.0 / indices.len().max(1) as f64;
         let bias = f64::from(bias);
@@ -65,10 +63,10 @@ impl PairLoss {
             let i = i as usize;
             let len = data.lengths[i] as usize;
             let items = &data.item_rows[i * slots..i * slots + len];
-            let first_at = data.behaviour_rows[i] as usize * rows;
-            let second_at = data.second_rows[i].map(|r| r as usize * rows);
-            let first = &s[first_at..first_at + rows];
-            let second = second_at.map(|at| &s[at..at + rows]);
+            let first_at = data.behaviour_rows[i] as usize * keys;
+            let second_at = data.second_rows[i].map(|r| r as usize * keys);
+            let first = &s[first_at..first_at + keys];
+            let second = second_at.map(|at| &s[at..at + keys]);
             let w = &mut self.weights[..len];
             // Scores, then softmax weights over the items (padding takes no part).
             match second {
@@ -148,7 +146,7 @@ mod tests {
 
     fn loss_of(data: &TrainingSet, s: &[f32], vs: &[f32], bias: f32) -> f64 {
         let mut l = PairLoss::default();
-        l.compute(data, &[0, 1, 2, 3], 2, (s, vs, bias));
+        l.compute(data, &[0, 1, 2, 3], (2, 2), (s, vs, bias));
         let n = l.logits.len() as f64;
         l.logits
             .iter()
@@ -165,7 +163,7 @@ mod tests {
     fn the_empty_state_is_the_bias_and_one_item_is_its_value() {
         let (s, vs) = ([0.5, -1.0, 2.0, 0.25], [1.5, -0.5]);
         let mut l = PairLoss::default();
-        l.compute(&data(), &[0, 1], 2, (&s, &vs, 0.2));
+        l.compute(&data(), &[0, 1], (2, 2), (&s, &vs, 0.2));
         assert_eq!(l.logits[0], 0.2);
         assert!((l.logits[1] - (-0.5 + 0.2)).abs() < 1e-7, "{:?}", l.logits);
         assert_eq!(l.targets, [0.3, 0.9]);
@@ -176,7 +174,7 @@ mod tests {
         let data = data();
         let (s, vs, bias) = ([0.5f32, -1.0, 2.0, 0.25], [1.5f32, -0.5], 0.2f32);
         let mut l = PairLoss::default();
-        l.compute(&data, &[0, 1, 2, 3], 2, (&s, &vs, bias));
+        l.compute(&data, &[0, 1, 2, 3], (2, 2), (&s, &vs, bias));
         // Central differences in f32 inputs: step 1e-2 keeps the rounding error small.
         let h = 1e-2f32;
         let check = |analytic: f64, plus: f64, minus: f64| {

@@ -14,23 +14,28 @@
 //!   and the attribute part one per attribute, and the V rows are their broadcast sums.
 //! - The tables hold only the vocabulary rows the fit's data uses (the items of its states and
 //!   its behaviours' targets): no other row has a score, a value or a gradient in the loss.
-//! - With h̃ = [h ‖ 1] and W̃_q = [W_q; b_qᵀ] (likewise W̃_k, W̃_v), Q = h̃·W̃_q and K = h̃·W̃_k,
-//!   so S = QKᵀ/√d_k = h̃·(W̃_q·W̃_kᵀ/√d_k)·h̃ᵀ: a (d_hidden+1)² middle matrix instead of two
-//!   V × d_k projections, which pays while d_hidden + 1 < d_k (the paper's 128 against 256).
-//! - vs = V·w_out = h̃·(W̃_v·w_out): one column instead of a V × d_k projection.
+//! - Scores are needed only from a query row (a behaviour's target) to a key row (a state's
+//!   item), and values only on key rows: the held rows are ordered so that the queries are
+//!   the first Q and the keys the last K (rows that are both in the middle), and S is Q × K.
+//! - With h̃ = [h ‖ 1] and W̃_q = [W_q; b_qᵀ] (likewise W̃_k, W̃_v), Q = h̃_q·W̃_q and
+//!   K = h̃_k·W̃_k, so S = QKᵀ/√d_k = h̃_q·(h̃_k·Mᵀ)ᵀ with M = W̃_q·W̃_kᵀ/√d_k: a (d_hidden+1)²
+//!   middle matrix instead of two d_k-wide projections, which pays while d_hidden + 1 < d_k
+//!   (the paper's 128 against 256), applied on the key side, which has fewer rows.
+//! - vs = V·w_out = h̃_k·(W̃_v·w_out): one column instead of a K × d_k projection.
 //!
 //! The gathers, softmax and loss over the batch's (X, b) pairs run on the host
 //! ([`pair_loss`](crate::pair_loss)), and give the gradient with respect to S and vs.
 //!
-//! With D distinct first-layer rows X_d, the spread matrix P (`[R, D]`), h̃ = [h ‖ 1] and the
-//! bias-augmented projections W̃ = [W; bᵀ]:
+//! With D distinct first-layer rows X_d, the spread matrix P (`[R, D]`), h̃ = [h ‖ 1] (h̃_q
+//! its first Q rows, h̃_k its last K) and the bias-augmented projections W̃ = [W; bᵀ]:
 //!
 //! ```text
 //! A₁ = P·(X_d·W₁) + b₁,  h₁ = relu(A₁),  h = h₁·W₂ + b₂,
-//! M = W̃_q·W̃_kᵀ/√d_k,  G = h̃·M,  S = G·h̃ᵀ,  c = W̃_v·w_out,  vs = h̃·c.
+//! M = W̃_q·W̃_kᵀ/√d_k,  G = h̃_k·Mᵀ,  S = h̃_q·Gᵀ,  c = W̃_v·w_out,  vs = h̃_k·c.
 //! ```
 
 use burn::tensor::activation::relu;
+use burn::tensor::ops::PadMode;
 use burn::tensor::{Device, Tensor, TensorData};
 
 use crate::dataset::TrainingSet;
@@ -56,6 +61,10 @@ pub(crate) struct VocabParts {
     pub spread: Tensor<2>,
     /// The number of identities.
     pub num_identities: usize,
+    /// Q, the query rows: the first Q held rows.
+    pub queries: usize,
+    /// K, the key rows: the last K held rows.
+    pub keys: usize,
 }
 
 impl VocabParts {
@@ -136,25 +145,33 @@ pub(crate) fn table_gradients(
     let h1 = relu(a1.clone());
     let h = h1.clone().matmul(w2.clone()) + b2;
     let ht = Tensor::cat(vec![h, Tensor::ones([rows, 1], &device)], 1);
+    let (queries, keys) = (parts.queries, parts.keys);
+    let first_key = rows - keys;
+    let hq = ht.clone().slice([0..queries, 0..h_dim + 1]);
+    let hk = ht.slice([first_key..rows, 0..h_dim + 1]);
     let c = wv.clone().matmul(w_out.clone());
-    let g = ht.clone().matmul(m.clone());
-    let s = g.clone().matmul(ht.clone().transpose());
-    let vs = ht.clone().matmul(c.clone());
+    let g = hk.clone().matmul(m.clone().transpose());
+    let s = hq.clone().matmul(g.clone().transpose());
+    let vs = hk.clone().matmul(c.clone());
     let bias = weights.out_bias();
-    loss.compute(data, indices, rows, (&host(s), &host(vs), bias));
+    loss.compute(data, indices, (queries, keys), (&host(s), &host(vs), bias));
 
     // Backward.
-    let ds = tensor(&loss.grad_s, [rows, rows], &device);
-    let dvs = tensor(&loss.grad_vs, [rows, 1], &device);
-    let dg = ds.clone().matmul(ht.clone());
-    let dht_s = ds.transpose().matmul(g);
-    let dc = ht.clone().transpose().matmul(dvs.clone());
+    let ds = tensor(&loss.grad_s, [queries, keys], &device);
+    let dvs = tensor(&loss.grad_vs, [keys, 1], &device);
+    let dhq = ds.clone().matmul(g);
+    let dg = ds.transpose().matmul(hq);
+    let dc = hk.clone().transpose().matmul(dvs.clone());
     let d_wv = host(dc.clone().matmul(w_out.transpose()));
     let d_out = host(wv.transpose().matmul(dc));
-    let dm = ht.clone().transpose().matmul(dg.clone());
+    let dm = dg.clone().transpose().matmul(hk);
     let d_wq = host(dm.clone().matmul(wk).mul_scalar(scale));
     let d_wk = host(dm.transpose().matmul(wq).mul_scalar(scale));
-    let dht = dht_s + dg.matmul(m.transpose()) + dvs.matmul(c.transpose());
+    let dhk = dg.matmul(m) + dvs.matmul(c.transpose());
+    // The query block and the key block back on the held rows (they share the middle ones).
+    let zero = PadMode::Constant(0.0);
+    let dht =
+        dhq.pad([(0, rows - queries), (0, 0)], zero) + dhk.pad([(first_key, 0), (0, 0)], zero);
     let dh = dht.slice([0..rows, 0..h_dim]);
     let d_w2 = host(h1.transpose().matmul(dh.clone()));
     let dh1 = dh.clone().matmul(w2.transpose());

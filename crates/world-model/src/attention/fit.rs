@@ -16,7 +16,7 @@ use mead_abstraction::{Attribute, Identity, TransitionStats};
 use rand_chacha::rand_core::Rng;
 
 use super::AttentionModel;
-use crate::dataset::{BatchSampler, TrainingSet};
+use crate::dataset::{BatchSampler, HeldRows, TrainingSet};
 use crate::dense::Weights;
 use crate::init::{init_seeds, random_identity_vector};
 use crate::net::AttentionNet;
@@ -213,9 +213,9 @@ impl AttentionModel {
             self.config.max_batch,
             component_rng(seed, "world-model/batches"),
         );
-        let (data, rows) = data.compact();
+        let (data, held) = data.compact();
         Session {
-            parts: self.vocab_parts(&rows),
+            parts: self.vocab_parts(&held),
             data,
             sampler,
             loss: PairLoss::default(),
@@ -250,10 +250,11 @@ impl AttentionModel {
         }
     }
 
-    /// The constant parts of the inputs of the vocabulary rows `rows` (frozen text
-    /// embeddings, tiled attribute one-hots, and the 0/1 matrix that spreads them over the
-    /// rows) on the training device.
-    fn vocab_parts(&self, rows: &[u32]) -> VocabParts {
+    /// The constant parts of the inputs of the held vocabulary rows (frozen text embeddings,
+    /// tiled attribute one-hots, and the 0/1 matrix that spreads them over the rows) on the
+    /// training device.
+    fn vocab_parts(&self, held: &HeldRows) -> VocabParts {
+        let rows = &held.rows;
         let v = &self.vocabulary;
         let (n, dim, attrs) = (v.num_identities(), v.identity_dim(), v.num_attributes());
         let frozen = self.config.identity_embedding == IdentityEmbeddingKind::FrozenText;
@@ -290,6 +291,8 @@ impl AttentionModel {
             trainable: !frozen,
             spread: Tensor::from_data(TensorData::new(spread, [rows.len(), columns]), device),
             num_identities: n,
+            queries: held.queries,
+            keys: held.keys,
         }
     }
 
@@ -752,12 +755,16 @@ mod tests {
                 let device_loss = f64::from(host(loss.clone())[0]);
                 let reference = m.net.gradients(&mut loss.backward());
                 let mut pair_loss = PairLoss::default();
-                let (compact, rows) = data.compact();
+                let (compact, held) = data.compact();
                 assert!(
-                    rows.len() < m.vocabulary.len(),
+                    held.rows.len() < m.vocabulary.len(),
                     "the data leaves rows unused"
                 );
-                let parts = m.vocab_parts(&rows);
+                assert!(
+                    held.queries < held.rows.len() && held.keys < held.rows.len(),
+                    "some rows are only queries and some only keys"
+                );
+                let parts = m.vocab_parts(&held);
                 let fast =
                     table_gradients(&m.net.weights(), &parts, &compact, indices, &mut pair_loss);
                 let fast_loss = batch_loss_and_accuracy(&pair_loss.logits, &pair_loss.targets).0;
