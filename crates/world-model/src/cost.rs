@@ -101,19 +101,23 @@ impl StepShape {
 
     /// Every matrix product of one factored step, forward then backward. With D = identities +
     /// attributes distinct first-layer rows, R held rows of which Q queries and K keys, and
-    /// h̃ = [h ‖ 1] (H′ = d_hidden + 1 columns): forward Y = X_d·W₁ (`[D, d_in]·[d_in, H]`),
+    /// h̃ = [h ‖ 1] (H′ = d_hidden + 1 columns): forward Y = [E·W₁_id; B·W₁_attr] (the
+    /// identities' vectors and the attributes' blocks through their halves of W₁,
+    /// `[identities, d_id]·[d_id, H]` and `[attributes, d_id]·[d_id, H]`),
     /// M = W̃_q·W̃_kᵀ (`[H′, d_k]·[d_k, H′]`), the rows' pre-activations spread·Y
     /// (`[R, D]·[D, H]`), the second layer, c = W̃_v·w_out, G = h̃_k·Mᵀ (`[K, H′]·[H′, H′]`),
     /// S = h̃_q·Gᵀ (`[Q, H′]·[H′, K]`) and vs = h̃_k·c; backward both factors' gradients of
-    /// each, except the constant inputs' (spread, and X_d for frozen embeddings).
+    /// each, except the constant inputs' (spread, B, and E for frozen embeddings).
     pub fn gemms(&self) -> Vec<Gemm> {
         let g = |m, k, n| Gemm { m, k, n };
-        let (v, d_in, h, dk) = (self.rows, self.d_in(), self.d_hidden, self.d_k);
+        let (v, h, dk) = (self.rows, self.d_hidden, self.d_k);
         let (d, ht) = (self.identities + self.attributes, self.d_hidden + 1);
         let (q, k) = (self.queries, self.keys);
+        let (n, a, dim) = (self.identities, self.attributes, self.identity_dim);
         let mut out = vec![
             // Forward.
-            g(d, d_in, h),
+            g(n, dim, h),
+            g(a, dim, h),
             g(ht, dk, ht),
             g(v, d, h),
             g(v, h, h),
@@ -135,7 +139,8 @@ impl StepShape {
             g(h, v, h),
             g(v, h, h),
             g(d, v, h),
-            g(d_in, d, h),
+            g(dim, n, h),
+            g(dim, a, h),
         ];
         if self.trainable_identities {
             out.push(g(self.identities, h, self.identity_dim));
@@ -242,7 +247,7 @@ mod tests {
         let (v, d_in, h, dk, d, ht) = (192.0, 600.0, 128.0, 256.0, 38.0, 129.0);
         let (q, k) = (160.0, 96.0);
         // Forward products once, backward twice, except the constant factors' gradients.
-        let macs = 2.0 * d * d_in * h
+        let macs = 2.0 * d * (d_in / 2.0) * h
             + 2.0 * v * d * h
             + 3.0 * v * h * h
             + 3.0 * ht * dk * ht
@@ -255,7 +260,7 @@ mod tests {
         assert_eq!(flops.pairs, 14.0 * 2048.0 * 10.0 + 20.0 * 2048.0);
         assert_eq!(s.weights(), 76_928 + 16_512 + 3 * 33_024 + 257);
         assert_eq!(flops.optimizer, 12.0 * s.weights() as f64);
-        assert!((flops.gemm / 1e6 - 81.6).abs() < 0.1, "{}", flops.gemm);
+        assert!((flops.gemm / 1e6 - 75.8).abs() < 0.1, "{}", flops.gemm);
         // The plain form: enc1 forward and weight gradient, enc2, K/Q/V, vs and S three times.
         let plain = 2.0 * v * d_in * h + 3.0 * (v * h * h + 3.0 * v * h * dk + v * dk + v * v * dk);
         assert_eq!(s.plain_form_flops(), 2.0 * plain);

@@ -11,7 +11,8 @@
 //!
 //! - The first layer's input is [identity ‖ attribute block], so
 //!   X·W₁ = X_id·W₁_id + X_attr·W₁_attr: the identity part has one distinct row per identity
-//!   and the attribute part one per attribute, and the V rows are their broadcast sums.
+//!   and the attribute part one per attribute, each product only its half of W₁ (the other
+//!   half of each input is zeros), and the V rows are their broadcast sums.
 //! - The tables hold only the vocabulary rows the fit's data uses (the items of its states and
 //!   its behaviours' targets): no other row has a score, a value or a gradient in the loss.
 //! - Scores are needed only from a query row (a behaviour's target) to a key row (a state's
@@ -20,17 +21,19 @@
 //! - With h̃ = [h ‖ 1] and W̃_q = [W_q; b_qᵀ] (likewise W̃_k, W̃_v), Q = h̃_q·W̃_q and
 //!   K = h̃_k·W̃_k, so S = QKᵀ/√d_k = h̃_q·(h̃_k·Mᵀ)ᵀ with M = W̃_q·W̃_kᵀ/√d_k: a (d_hidden+1)²
 //!   middle matrix instead of two d_k-wide projections, which pays while d_hidden + 1 < d_k
-//!   (the paper's 128 against 256), applied on the key side, which has fewer rows.
+//!   (the paper's 128 against 256), applied on the key side (fewer rows than the queries on
+//!   the tasks measured: 74 against 156 on Freeze-Wand).
 //! - vs = V·w_out = h̃_k·(W̃_v·w_out): one column instead of a K × d_k projection.
 //!
 //! The gathers, softmax and loss over the batch's (X, b) pairs run on the host
 //! ([`pair_loss`](crate::pair_loss)), and give the gradient with respect to S and vs.
 //!
-//! With D distinct first-layer rows X_d, the spread matrix P (`[R, D]`), h̃ = [h ‖ 1] (h̃_q
-//! its first Q rows, h̃_k its last K) and the bias-augmented projections W̃ = [W; bᵀ]:
+//! With the identities' vectors E and the attributes' blocks B, the spread matrix P
+//! (`[R, identities + attributes]`), h̃ = [h ‖ 1] (h̃_q its first Q rows, h̃_k its last K) and
+//! the bias-augmented projections W̃ = [W; bᵀ]:
 //!
 //! ```text
-//! A₁ = P·(X_d·W₁) + b₁,  h₁ = relu(A₁),  h = h₁·W₂ + b₂,
+//! Y = [E·W₁_id; B·W₁_attr],  A₁ = P·Y + b₁,  h₁ = relu(A₁),  h = h₁·W₂ + b₂,
 //! M = W̃_q·W̃_kᵀ/√d_k,  G = h̃_k·Mᵀ,  S = h̃_q·Gᵀ,  c = W̃_v·w_out,  vs = h̃_k·c.
 //! ```
 
@@ -45,19 +48,21 @@ use crate::pair_loss::PairLoss;
 
 /// The constant parts of the held vocabulary rows' first-layer inputs, on the host device.
 /// Row r = identity index × attributes + attribute has input [identity vector ‖ attribute
-/// block], so its first-layer pre-activation is the sum of an identity row's [e ‖ 0]·W₁ and an
-/// attribute row's [0 ‖ block]·W₁.
+/// block], so its first-layer pre-activation is the sum of the identity's e·W₁_id and the
+/// attribute's block·W₁_attr, with W₁ = [W₁_id; W₁_attr] split at the identity width.
 #[derive(Clone, Debug)]
 pub(crate) struct VocabParts {
-    /// The distinct first-layer input rows: identity i's [e_i ‖ 0] (frozen text embeddings
-    /// only), then attribute a's [0 ‖ one-hot of a tiled to the identity width] (`[.., d_in]`).
-    pub distinct: Tensor<2>,
-    /// Whether the identity rows come from the trainable table (and are not in `distinct`).
-    pub trainable: bool,
+    /// Identity i's frozen text vector e_i (`[identities, identity_dim]`); `None` when the
+    /// identities come from the trainable table.
+    pub identities: Option<Tensor<2>>,
+    /// Attribute a's block, its one-hot tiled to the identity width
+    /// (`[attributes, identity_dim]`).
+    pub attributes: Tensor<2>,
     /// `[R, identities + attributes]`, one row per vocabulary row the tables hold (the rows a
     /// fit's data uses): the row of vocabulary row r holds a 1 at column r / attributes (its
-    /// identity) and at identities + r mod attributes (its attribute), so P·(X_d·W₁) is each
-    /// held row's X·W₁, a sum of exactly two terms.
+    /// identity) and at identities + r mod attributes (its attribute), so P·Y, with Y the
+    /// identities' e·W₁_id stacked on the attributes' block·W₁_attr, is each held row's X·W₁,
+    /// a sum of exactly two terms.
     pub spread: Tensor<2>,
     /// The number of identities.
     pub num_identities: usize,
@@ -107,7 +112,12 @@ pub(crate) fn table_gradients(
     let rows = parts.rows();
     let (h_dim, d_k) = (weights.enc1.d_out, weights.d_k());
     let scale = 1.0 / (d_k as f64).sqrt();
-    let w1 = tensor(&weights.enc1.weight, [weights.enc1.d_in, h_dim], &device);
+    let dim = weights.enc1.d_in / 2;
+    let (w1_id, w1_attr) = weights.enc1.weight.split_at(dim * h_dim);
+    let (w1_id, w1_attr) = (
+        tensor(w1_id, [dim, h_dim], &device),
+        tensor(w1_attr, [dim, h_dim], &device),
+    );
     let w2 = tensor(&weights.enc2.weight, [h_dim, h_dim], &device);
     let (wq, wk, wv) = (
         augmented(&weights.query, &device),
@@ -118,28 +128,24 @@ pub(crate) fn table_gradients(
     let b1 = tensor(&weights.enc1.bias, [1, h_dim], &device);
     let b2 = tensor(&weights.enc2.bias, [1, h_dim], &device);
     let n = parts.num_identities;
-    let dim = weights.enc1.d_in / 2;
-    let x_d = match (&weights.identity_table, parts.trainable) {
-        (Some(table), true) => {
-            // [table row ‖ 0] for the known identities, then the attribute rows.
-            let mut identity_rows = Vec::with_capacity(n * 2 * dim);
-            for row in table.chunks(dim).take(n) {
-                identity_rows.extend_from_slice(row);
-                identity_rows.resize(identity_rows.len() + dim, 0.0);
-            }
-            Tensor::cat(
-                vec![
-                    tensor(&identity_rows, [n, 2 * dim], &device),
-                    parts.distinct.clone(),
-                ],
-                0,
-            )
-        }
-        _ => parts.distinct.clone(),
-    };
+    let x_id = parts.identities.clone().unwrap_or_else(|| {
+        let table = weights
+            .identity_table
+            .as_ref()
+            .expect("trainable identities have a table");
+        tensor(&table[..n * dim], [n, dim], &device)
+    });
+    let x_attr = parts.attributes.clone();
+    let attrs = x_attr.dims()[0];
 
     // Forward.
-    let y = x_d.clone().matmul(w1.clone());
+    let y = Tensor::cat(
+        vec![
+            x_id.clone().matmul(w1_id.clone()),
+            x_attr.clone().matmul(w1_attr),
+        ],
+        0,
+    );
     let m = wq.clone().matmul(wk.clone().transpose()).mul_scalar(scale);
     let a1 = parts.spread.clone().matmul(y) + b1;
     let h1 = relu(a1.clone());
@@ -179,13 +185,21 @@ pub(crate) fn table_gradients(
     let da1 = dh1.mask_fill(a1.lower_equal_elem(0.0), 0.0);
     let d_b1 = column_sums(da1.clone());
     let dy = parts.spread.clone().transpose().matmul(da1);
-    let d_w1 = host(x_d.transpose().matmul(dy.clone()));
-    // The identity rows' inputs are [table row ‖ 0]: their gradient is the first half of
-    // dY·W₁ᵀ's first n rows.
-    let d_rows = parts.trainable.then(|| {
-        let w1_identity = w1.slice([0..dim, 0..h_dim]);
-        host(dy.slice([0..n, 0..h_dim]).matmul(w1_identity.transpose()))
-    });
+    let dy_id = dy.clone().slice([0..n, 0..h_dim]);
+    let d_w1 = host(Tensor::cat(
+        vec![
+            x_id.transpose().matmul(dy_id.clone()),
+            x_attr
+                .transpose()
+                .matmul(dy.slice([n..n + attrs, 0..h_dim])),
+        ],
+        0,
+    ));
+    // The identity rows' inputs are the table's rows: their gradient is dY_id·W₁_idᵀ.
+    let d_rows = parts
+        .identities
+        .is_none()
+        .then(|| host(dy_id.matmul(w1_id.transpose())));
     let split = |layer: &Dense, augmented: Vec<f32>| {
         let at = layer.d_in * layer.d_out;
         Dense {

@@ -258,22 +258,24 @@ impl AttentionModel {
         let v = &self.vocabulary;
         let (n, dim, attrs) = (v.num_identities(), v.identity_dim(), v.num_attributes());
         let frozen = self.config.identity_embedding == IdentityEmbeddingKind::FrozenText;
-        let mut distinct = Vec::with_capacity((n + attrs) * 2 * dim);
-        if frozen {
-            for i in 0..n {
-                distinct.extend_from_slice(
-                    v.text_vector(i)
-                        .expect("frozen-text identities have a vector"),
-                );
-                distinct.resize(distinct.len() + dim, 0.0);
-            }
-        }
-        for a in 0..attrs {
+        // The hand-written step runs without the autodiff graph.
+        let device = &self.config.backend.device();
+        let matrix = |values: Vec<f32>, rows| {
+            Tensor::from_data(TensorData::new(values, [rows, dim]), device)
+        };
+        let identities = frozen.then(|| {
+            let vectors = (0..n).flat_map(|i| {
+                v.text_vector(i)
+                    .expect("frozen-text identities have a vector")
+                    .iter()
+                    .copied()
+            });
+            matrix(vectors.collect(), n)
+        });
+        let blocks = (0..attrs).flat_map(|a| {
             let a = u8::try_from(a).expect("at most 256 attributes");
-            distinct.resize(distinct.len() + dim, 0.0);
-            distinct.extend(attribute_one_hot(Attribute(a), attrs, dim));
-        }
-        let distinct_rows = distinct.len() / (2 * dim);
+            attribute_one_hot(Attribute(a), attrs, dim)
+        });
         let columns = n + attrs;
         let mut spread = vec![0.0f32; rows.len() * columns];
         for (at, &r) in rows.iter().enumerate() {
@@ -281,14 +283,9 @@ impl AttentionModel {
             spread[at * columns + r / attrs] = 1.0;
             spread[at * columns + n + r % attrs] = 1.0;
         }
-        // The hand-written step runs without the autodiff graph.
-        let device = &self.config.backend.device();
         VocabParts {
-            distinct: Tensor::from_data(
-                TensorData::new(distinct, [distinct_rows, 2 * dim]),
-                device,
-            ),
-            trainable: !frozen,
+            identities,
+            attributes: matrix(blocks.collect(), attrs),
             spread: Tensor::from_data(TensorData::new(spread, [rows.len(), columns]), device),
             num_identities: n,
             queries: held.queries,
