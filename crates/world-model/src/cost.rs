@@ -111,9 +111,9 @@ impl StepShape {
     pub fn gemms(&self) -> Vec<Gemm> {
         let g = |m, k, n| Gemm { m, k, n };
         let (v, h, dk) = (self.rows, self.d_hidden, self.d_k);
-        let (d, ht) = (self.identities + self.attributes, self.d_hidden + 1);
-        let (q, k) = (self.queries, self.keys);
         let (n, a, dim) = (self.identities, self.attributes, self.identity_dim);
+        let (d, ht) = (n + a, self.d_hidden + 1);
+        let (q, k) = (self.queries, self.keys);
         let mut out = vec![
             // Forward.
             g(n, dim, h),
@@ -143,7 +143,7 @@ impl StepShape {
             g(dim, a, h),
         ];
         if self.trainable_identities {
-            out.push(g(self.identities, h, self.identity_dim));
+            out.push(g(n, h, dim));
         }
         out
     }

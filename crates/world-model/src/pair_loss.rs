@@ -32,9 +32,9 @@ pub(crate) struct PairLoss {
 
 impl PairLoss {
     /// Runs the pairs `indices` of `data` (compacted: behaviours on query rows, items on key
-    /// rows) through the tables `s` (`[queries·keys]`), `vs` (`[keys]`) and `bias`: fills the logits, the targets and the gradient of the batch's
-    /// mean BCE (1 − ρ)·z − log σ(z). The softmax runs in f32 as the burn form's does; the
-    /// logit's weighted sum and ∂L/∂z in f64.
+    /// rows) through the tables `s` (`[queries·keys]`), `vs` (`[keys]`) and `bias`: fills the
+    /// logits, the targets and the gradient of the batch's mean BCE (1 − ρ)·z − log σ(z). The
+    /// softmax runs in f32 as the burn form's does; the logit's weighted sum and ∂L/∂z in f64.
     pub fn compute(
         &mut self,
         data: &TrainingSet,

@@ -96,10 +96,11 @@ impl SuccessModel for CountModel<'_> {
     fn success_probs(&self, x: &AbstractState, bs: &[Behaviour], out: &mut Vec<f64>) {
         out.clear();
         out.extend(bs.iter().map(|b| {
-            if self.0.visits(x, b) == 0 {
+            let counts = self.0.counts(x, b);
+            if counts.total == 0 {
                 0.0
             } else {
-                self.0.rho(x, b, 0.0)
+                counts.rho(0.0)
             }
         }));
     }
