@@ -81,6 +81,19 @@ impl Options {
         Ok(o)
     }
 
+    /// The same experiment's options for a matrix cell: the base file and the cell's
+    /// overrides, into `out`, resuming whatever its folders hold.
+    pub fn for_cell(base: &Path, sets: Vec<String>, out: PathBuf) -> Self {
+        Self {
+            config: base.to_path_buf(),
+            sets,
+            seeds: None,
+            existing: Existing::Resume,
+            out,
+            jobs: 1,
+        }
+    }
+
     fn load(&self) -> Result<ExperimentConfig> {
         let mut sets = self.sets.clone();
         if let Some(seeds) = &self.seeds {
@@ -90,7 +103,8 @@ impl Options {
         Ok(ExperimentConfig::load(&self.config, &sets)?)
     }
 
-    fn child_args(&self, seed: u64) -> Vec<String> {
+    /// The arguments of the child process that runs `seed`.
+    pub fn child_args(&self, seed: u64) -> Vec<String> {
         let mut args = vec![
             "__run-seed".to_owned(),
             self.config.display().to_string(),
@@ -133,6 +147,57 @@ fn check_folders(config: &ExperimentConfig, o: &Options) -> Result<()> {
     Ok(())
 }
 
+/// Runs the child processes `children` (a label and the arguments of this binary), `jobs`
+/// at a time, each started as a slot frees; returns the labels of those that failed.
+pub fn run_children(jobs: usize, children: Vec<(String, Vec<String>)>) -> Result<Vec<String>> {
+    let exe = std::env::current_exe().context("finding the xtask binary")?;
+    let mut pending = children;
+    pending.reverse();
+    let mut running: Vec<(String, Child)> = Vec::new();
+    let mut failed = Vec::new();
+    while !pending.is_empty() || !running.is_empty() {
+        while running.len() < jobs {
+            let Some((label, args)) = pending.pop() else {
+                break;
+            };
+            let child = Command::new(&exe)
+                .args(args)
+                .spawn()
+                .with_context(|| format!("starting {label}"))?;
+            running.push((label, child));
+        }
+        let mut i = 0;
+        while i < running.len() {
+            let status = running[i]
+                .1
+                .try_wait()
+                .with_context(|| format!("waiting for {}", running[i].0))?;
+            match status {
+                Some(status) => {
+                    let (label, _) = running.remove(i);
+                    if !status.success() {
+                        failed.push(label);
+                    }
+                }
+                None => i += 1,
+            }
+        }
+        if running.len() == jobs || pending.is_empty() {
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+    }
+    Ok(failed)
+}
+
+/// The code this binary was built from (recorded by the build script: the commit, and
+/// whether the code had uncommitted changes then), not the work tree's state now.
+pub fn built_from() -> Provenance {
+    Provenance {
+        commit: env!("MEAD_BUILD_COMMIT").to_owned(),
+        dirty: env!("MEAD_BUILD_DIRTY") == "true",
+    }
+}
+
 /// The child process: one seed.
 pub fn run_one(args: &[String]) -> Result<()> {
     let o = Options::parse(args)?;
@@ -144,7 +209,7 @@ pub fn run_one(args: &[String]) -> Result<()> {
     }
     let opts = RunOptions {
         existing: o.existing,
-        provenance: Some(Provenance::of_git(&crate::root())),
+        provenance: Some(built_from()),
         ..RunOptions::new(&o.out)
     };
     run_seed(&config, seed, &opts)?;
@@ -165,28 +230,12 @@ pub fn run(args: &[String]) -> Result<()> {
     let o = Options::parse(args)?;
     let config = o.load()?;
     check_folders(&config, &o)?;
-    let exe = std::env::current_exe().context("finding the xtask binary")?;
-    let mut pending: Vec<u64> = config.seeds.clone();
-    pending.reverse();
-    let mut running: Vec<(u64, Child)> = Vec::new();
-    let mut failed = Vec::new();
-    while !pending.is_empty() || !running.is_empty() {
-        while running.len() < o.jobs {
-            let Some(seed) = pending.pop() else { break };
-            let child = Command::new(&exe)
-                .args(o.child_args(seed))
-                .spawn()
-                .with_context(|| format!("starting seed {seed}"))?;
-            running.push((seed, child));
-        }
-        let (seed, mut child) = running.remove(0);
-        let status = child
-            .wait()
-            .with_context(|| format!("waiting for seed {seed}"))?;
-        if !status.success() {
-            failed.push(seed);
-        }
-    }
+    let children = config
+        .seeds
+        .iter()
+        .map(|&seed| (format!("seed {seed}"), o.child_args(seed)))
+        .collect();
+    let failed = run_children(o.jobs, children)?;
     let curve = write_learning_curve(&config, &o.out)?;
     println!(
         "\n{} ({}): learning curve {}",
@@ -217,7 +266,10 @@ pub fn run(args: &[String]) -> Result<()> {
         );
     }
     if !failed.is_empty() {
-        bail!("seeds {failed:?} failed (their output is above; what they wrote is kept)");
+        bail!(
+            "{} failed (their output is above; what they wrote is kept)",
+            failed.join(", ")
+        );
     }
     Ok(())
 }

@@ -4,6 +4,11 @@
 //! - `experiment <config.toml> [--seeds 0,1,2] [--set key=value ...] [--resume | --restart]
 //!   [--out runs] [--jobs N]`: MEAD on a task, one process per seed, into
 //!   `runs/<name>/<seed>/`, then the learning curve across seeds.
+//! - `matrix <matrix.toml> [--jobs N] [--out runs] [--set key=value ...] [--smoke] [--cell I]
+//!   [--emit slurm] [--list] [--report]`: an ablation matrix (a base experiment × named
+//!   axes), every cell's seeds resumed or run into `runs/<matrix>/<cell>/<seed>/`, then one
+//!   report (`report.md` and a comparison chart per task); `--emit slurm` writes a SLURM
+//!   array script of the cells instead.
 //! - `setup-minihack [--python P]`: the project's Python environment for the real MiniHack.
 //! - `measure-real [--episodes N] [--bolt-trials N] [--resets N] [--groups G] [--out PATH]`:
 //!   re-measures the real game's numbers of the lite port's parity table into its data file.
@@ -24,6 +29,7 @@ mod bench_envs;
 mod bench_mead;
 mod bench_ppo;
 mod experiment;
+mod matrix;
 mod measure_real;
 mod setup_minihack;
 
@@ -43,6 +49,16 @@ commands:
       metrics.jsonl, timing.jsonl, episodes.csv, world_graph.dot), then
       runs/<name>/learning_curve.svg. An existing run folder is refused unless --resume
       (replay and continue) or --restart (delete and rerun). Logs: RUST_LOG=info.
+  matrix <matrix.toml> [--jobs N] [--out runs] [--set key=value ...] [--smoke] [--cell I]
+         [--emit slurm] [--list] [--report]
+      an ablation matrix (configs/matrix/): a base experiment × named axes of overrides,
+      expanded into cells run into runs/<matrix>/<cell>/<seed>/, each seed a process;
+      finished seeds are skipped and stopped ones resumed, so a killed matrix goes on where
+      it stopped. Then runs/<matrix>/report.md (a row per cell: final success ± 95% CI,
+      frames to 0.8, valid transitions, wall-clock, commit) and a comparison chart per task.
+      --set applies to every cell, --smoke adds the matrix's smoke-size overrides, --cell I
+      (an index or a name) runs one cell, --list prints the cells, --report only writes the
+      report, --emit slurm writes runs/<matrix>/matrix.slurm (one array task per cell)
   setup-minihack [--python <python3>]
       creates .venv-minihack in the project with the pinned nle, minihack and gymnasium,
       and checks that every real task starts (the bridge then finds it by itself)
@@ -122,6 +138,7 @@ fn main() -> Result<()> {
     {
         ["experiment", ..] => experiment::run(&args[1..]),
         ["__run-seed", ..] => experiment::run_one(&args[1..]),
+        ["matrix", ..] => matrix::run(&args[1..]),
         ["setup-minihack", rest @ ..] => {
             let python = match rest {
                 [] => "python3",

@@ -27,6 +27,10 @@ pub enum ExperimentError {
     /// The run folder exists and may not be touched as asked.
     #[error("{0}")]
     Exists(String),
+    /// A matrix cell that does not exist or does not resolve, or a cell folder the matrix
+    /// cannot continue.
+    #[error("{0}")]
+    Matrix(String),
     /// A resumed run did not reproduce what it had written.
     #[error("resume: {0}")]
     Resume(String),

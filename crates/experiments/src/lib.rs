@@ -12,7 +12,9 @@
 //! and flushed as they finish, so a killed run loses nothing written; an existing folder is
 //! refused, resumed (the written rounds are replayed and must come out the same) or restarted,
 //! never silently overwritten. [`write_learning_curve`] draws the seeds' evaluation success
-//! with a 95% confidence band.
+//! with a 95% confidence band. A [`Matrix`] (a base experiment × named axes of `--set`
+//! overrides) expands into cells, each an experiment of its own in `runs/<matrix>/<cell>/`,
+//! and [`write_matrix_report`] tables and charts them side by side.
 //!
 //! ```no_run
 //! use mead_experiments::{ExperimentConfig, RunOptions, run_experiment};
@@ -29,6 +31,8 @@ mod config;
 mod error;
 mod folder;
 mod graph;
+mod matrix;
+mod matrix_report;
 mod plot;
 mod provenance;
 mod report;
@@ -45,8 +49,12 @@ pub use folder::{
     CONFIG_FILE, DONE_FILE, EPISODES_FILE, EPISODES_HEADER, Existing, Found, GRAPH_FILE,
     GRAPH_SVG_FILE, METRICS_FILE, RunFolder, TIMING_FILE,
 };
+pub use matrix::{Axis, AxisValue, Cell, MATRIX_REPORT_FILE, Matrix, SlurmSection};
+pub use matrix_report::{
+    CellSummary, matrix_report_markdown, summarize_matrix, write_matrix_report,
+};
 pub use mead_agents::{MODEL_DIR, PPO_DIR};
-pub use plot::{Curve, learning_curve_svg, mean_and_ci};
+pub use plot::{Curve, comparison_svg, learning_curve_svg, mean_and_ci};
 pub use provenance::{PROVENANCE_FILE, Provenance, read_provenance};
 pub use report::{Summary, report_markdown, report_table, summarize};
 pub use run::{

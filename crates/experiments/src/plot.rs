@@ -1,5 +1,6 @@
 //! Learning curves as SVG: evaluation success against exploration frames, one thin line per
-//! seed, their mean, and a 95% confidence band (Student's t over seeds).
+//! seed, their mean, and a 95% confidence band (Student's t over seeds); and the comparison of
+//! several experiments, their means and bands in one chart.
 
 use std::fmt::Write as _;
 
@@ -36,97 +37,184 @@ pub fn mean_and_ci(curves: &[Curve]) -> Vec<(f64, f64, f64)> {
         .collect()
 }
 
+/// The plot area of a success-against-frames chart: its size, margins and x range.
+struct Frame {
+    w: f64,
+    h: f64,
+    left: f64,
+    right: f64,
+    top: f64,
+    bottom: f64,
+    x_max: f64,
+}
+
+impl Frame {
+    /// A 720 × 440 chart whose x axis ends at the largest frame count of `curves`.
+    fn new<'a>(curves: impl IntoIterator<Item = &'a Curve>) -> Self {
+        let x_max = curves
+            .into_iter()
+            .flat_map(|c| c.iter().map(|p| p.0))
+            .fold(1.0f64, f64::max);
+        Self {
+            w: 720.0,
+            h: 440.0,
+            left: 70.0,
+            right: 20.0,
+            top: 40.0,
+            bottom: 55.0,
+            x_max,
+        }
+    }
+
+    fn sx(&self, x: f64) -> f64 {
+        self.left + (self.w - self.left - self.right) * x / self.x_max
+    }
+
+    fn sy(&self, y: f64) -> f64 {
+        self.top + (self.h - self.top - self.bottom) * (1.0 - y.clamp(0.0, 1.0))
+    }
+
+    /// The points of a polyline through `pts`.
+    fn points(&self, pts: impl Iterator<Item = (f64, f64)>) -> String {
+        pts.map(|(x, y)| format!("{:.1},{:.1} ", self.sx(x), self.sy(y)))
+            .collect()
+    }
+
+    /// The opening of the SVG: background, title, grid, ticks and axis labels.
+    fn open(&self, title: &str) -> String {
+        let Self {
+            w,
+            h,
+            left,
+            right,
+            bottom,
+            x_max,
+            ..
+        } = *self;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#
+        );
+        let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#,
+            w / 2.0,
+            escape(title)
+        );
+        for i in 0..=5 {
+            let y = f64::from(i) / 5.0;
+            let _ = writeln!(
+                s,
+                r##"<line x1="{left}" x2="{}" y1="{:.1}" y2="{:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{y:.1}</text>"##,
+                w - right,
+                self.sy(y),
+                self.sy(y),
+                left - 6.0,
+                self.sy(y) + 4.0
+            );
+        }
+        for i in 0..=5 {
+            let x = x_max * f64::from(i) / 5.0;
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.1}" y="{}" text-anchor="middle">{:.0}</text>"#,
+                self.sx(x),
+                h - bottom + 18.0,
+                x
+            );
+        }
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="middle">exploration frames</text><text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">eval success</text>"#,
+            (left + w - right) / 2.0,
+            h - 12.0,
+            h / 2.0,
+            h / 2.0
+        );
+        s
+    }
+
+    /// The 95% band and the mean line of `curves`, in `colour`.
+    fn mean_and_band(&self, curves: &[Curve], colour: &str) -> String {
+        let stats = mean_and_ci(curves);
+        let mut s = String::new();
+        if !stats.is_empty() {
+            let upper = stats.iter().map(|&(x, m, hw)| (x, m + hw));
+            let lower = stats.iter().rev().map(|&(x, m, hw)| (x, m - hw));
+            let band = self.points(upper.chain(lower));
+            let _ = writeln!(
+                s,
+                r#"<polygon points="{band}" fill="{colour}" fill-opacity="0.2" stroke="none"/>"#
+            );
+        }
+        let mean = self.points(stats.iter().map(|&(x, m, _)| (x, m)));
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{mean}" fill="none" stroke="{colour}" stroke-width="2.5"/>"#
+        );
+        s
+    }
+}
+
 /// The SVG of `curves` (labelled by `seeds`), titled `title`.
 pub fn learning_curve_svg(title: &str, seeds: &[u64], curves: &[Curve]) -> String {
-    let (w, h, left, right, top, bottom) = (720.0, 440.0, 70.0, 20.0, 40.0, 55.0);
-    let x_max = curves
-        .iter()
-        .flat_map(|c| c.iter().map(|p| p.0))
-        .fold(1.0f64, f64::max);
-    let sx = |x: f64| left + (w - left - right) * x / x_max;
-    let sy = |y: f64| top + (h - top - bottom) * (1.0 - y.clamp(0.0, 1.0));
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#
-    );
-    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#,
-        w / 2.0,
-        escape(title)
-    );
-    // Axes and grid.
-    for i in 0..=5 {
-        let y = f64::from(i) / 5.0;
-        let _ = writeln!(
-            s,
-            r##"<line x1="{left}" x2="{}" y1="{:.1}" y2="{:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{y:.1}</text>"##,
-            w - right,
-            sy(y),
-            sy(y),
-            left - 6.0,
-            sy(y) + 4.0
-        );
-    }
-    for i in 0..=5 {
-        let x = x_max * f64::from(i) / 5.0;
-        let _ = writeln!(
-            s,
-            r#"<text x="{:.1}" y="{}" text-anchor="middle">{:.0}</text>"#,
-            sx(x),
-            h - bottom + 18.0,
-            x
-        );
-    }
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">exploration frames</text><text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">eval success</text>"#,
-        (left + w - right) / 2.0,
-        h - 12.0,
-        h / 2.0,
-        h / 2.0
-    );
-    let stats = mean_and_ci(curves);
-    if !stats.is_empty() {
-        // The 95% band.
-        let mut band = String::new();
-        for &(x, m, hw) in &stats {
-            let _ = write!(band, "{:.1},{:.1} ", sx(x), sy(m + hw));
-        }
-        for &(x, m, hw) in stats.iter().rev() {
-            let _ = write!(band, "{:.1},{:.1} ", sx(x), sy(m - hw));
-        }
-        let _ = writeln!(
-            s,
-            r##"<polygon points="{band}" fill="#1f77b4" fill-opacity="0.2" stroke="none"/>"##
-        );
-    }
+    let frame = Frame::new(curves);
+    let colour = PALETTE[0];
+    let mut s = frame.open(title);
+    s.push_str(&frame.mean_and_band(curves, colour));
     for (curve, seed) in curves.iter().zip(seeds) {
-        let pts: String = curve
-            .iter()
-            .map(|&(x, y)| format!("{:.1},{:.1} ", sx(x), sy(y)))
-            .collect();
+        let pts = frame.points(curve.iter().copied());
         let _ = writeln!(
             s,
-            r##"<polyline points="{pts}" fill="none" stroke="#1f77b4" stroke-opacity="0.35" stroke-width="1"><title>seed {seed}</title></polyline>"##
+            r#"<polyline points="{pts}" fill="none" stroke="{colour}" stroke-opacity="0.35" stroke-width="1"><title>seed {seed}</title></polyline>"#
         );
     }
-    let mean: String = stats
-        .iter()
-        .map(|&(x, m, _)| format!("{:.1},{:.1} ", sx(x), sy(m)))
-        .collect();
-    let _ = writeln!(
-        s,
-        r##"<polyline points="{mean}" fill="none" stroke="#1f77b4" stroke-width="2.5"/>"##
-    );
     let _ = writeln!(
         s,
         r#"<text x="{}" y="{}" text-anchor="end">mean of {} seeds, band: 95% CI</text>"#,
-        w - right,
-        top + 14.0,
+        frame.w - frame.right,
+        frame.top + 14.0,
         curves.len()
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+/// Line colours, one per series.
+const PALETTE: [&str; 10] = [
+    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+    "#bcbd22", "#17becf",
+];
+
+/// The SVG comparing several experiments, titled `title`: per series (a label and its seeds'
+/// curves), the mean over its seeds and the 95% band, with a legend.
+pub fn comparison_svg(title: &str, series: &[(String, Vec<Curve>)]) -> String {
+    let frame = Frame::new(series.iter().flat_map(|(_, curves)| curves));
+    let mut s = frame.open(title);
+    for (i, (label, curves)) in series.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        s.push_str(&frame.mean_and_band(curves, colour));
+        let y = frame.h - frame.bottom - 12.0 - 16.0 * (series.len() - 1 - i) as f64;
+        let x = frame.left + 12.0;
+        let _ = writeln!(
+            s,
+            r#"<line x1="{x}" x2="{}" y1="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="2.5"/><text x="{}" y="{:.1}">{} ({} seeds)</text>"#,
+            x + 18.0,
+            y - 4.0,
+            y - 4.0,
+            x + 24.0,
+            y,
+            escape(label),
+            curves.len()
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="end">means over seeds, bands: 95% CI</text>"#,
+        frame.w - frame.right,
+        frame.top + 14.0
     );
     s.push_str("</svg>\n");
     s
@@ -162,5 +250,19 @@ mod tests {
         assert_eq!(svg.matches("<polyline").count(), 3);
         assert_eq!(svg.matches("<polygon").count(), 1);
         assert!(svg.contains("t &lt;1&gt;"));
+    }
+
+    #[test]
+    fn the_comparison_has_a_mean_a_band_and_a_legend_entry_per_series() {
+        let a = vec![
+            vec![(0.0, 0.0), (2500.0, 0.5)],
+            vec![(0.0, 0.1), (2500.0, 0.7)],
+        ];
+        let b = vec![vec![(0.0, 0.2), (5000.0, 0.9)]];
+        let svg = comparison_svg("cmp", &[("a".into(), a), ("b & c".into(), b)]);
+        assert_eq!(svg.matches("<polyline").count(), 2);
+        assert_eq!(svg.matches("<polygon").count(), 2);
+        assert!(svg.contains("a (2 seeds)") && svg.contains("b &amp; c (1 seeds)"));
+        assert!(svg.contains(PALETTE[1]) && svg.contains(">5000<"));
     }
 }

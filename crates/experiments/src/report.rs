@@ -203,7 +203,7 @@ pub fn report_markdown(summaries: &[Summary]) -> String {
 }
 
 /// The rounds, or "N cut" with the unfinished seeds counted.
-fn rounds_cell(s: &Summary) -> String {
+pub(crate) fn rounds_cell(s: &Summary) -> String {
     if !s.cut {
         return s.rounds.to_string();
     }
@@ -211,7 +211,7 @@ fn rounds_cell(s: &Summary) -> String {
     format!("{} cut ({unfinished} unfinished)", s.rounds)
 }
 
-fn frames_cell(x: Option<f64>) -> String {
+pub(crate) fn frames_cell(x: Option<f64>) -> String {
     x.map_or("-".to_owned(), |f| format!("{f:.0}"))
 }
 

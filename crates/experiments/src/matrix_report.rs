@@ -1,0 +1,148 @@
+//! A matrix's report: one row per cell (final success ± 95% CI, frames to 0.8, valid
+//! transitions, wall-clock a seed, commit) in `report.md`, and one comparison chart per task.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::ExperimentError;
+use crate::folder::METRICS_FILE;
+use crate::matrix::{Cell, MATRIX_REPORT_FILE, Matrix};
+use crate::plot::{Curve, comparison_svg};
+use crate::report::{Summary, frames_cell, rounds_cell, summarize};
+use crate::run::read_curve;
+use crate::timing::read_timing;
+
+/// One cell of a matrix with what its run folders hold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellSummary {
+    /// The cell.
+    pub cell: Cell,
+    /// Its task id.
+    pub task: String,
+    /// Its summary over the seeds with metrics (cut to the shortest seed while some are
+    /// unfinished); `None` when no seed has started.
+    pub summary: Option<Summary>,
+    /// Each seed's evaluation curve.
+    pub curves: Vec<Curve>,
+    /// The wall-clock of a seed's rounds (the sum of `timing.jsonl`'s `round_seconds`),
+    /// mean over seeds.
+    pub seconds_per_seed: Option<f64>,
+}
+
+/// Every cell of `matrix` as its folders under `out` hold it; `extra` are the overrides the
+/// cells ran with (they can change a cell's task).
+pub fn summarize_matrix(
+    matrix: &Matrix,
+    out: &Path,
+    extra: &[String],
+) -> Result<Vec<CellSummary>, ExperimentError> {
+    matrix
+        .cells()
+        .into_iter()
+        .map(|cell| {
+            let config = matrix.cell_config(&cell, extra)?;
+            let dir = matrix.dir(out).join(&cell.name);
+            let seed_dirs: Vec<PathBuf> = config
+                .seeds
+                .iter()
+                .map(|s| dir.join(s.to_string()))
+                .filter(|d| d.join(METRICS_FILE).exists())
+                .collect();
+            let summary = if seed_dirs.is_empty() {
+                None
+            } else {
+                Some(summarize(&dir, true)?)
+            };
+            let curves = seed_dirs
+                .iter()
+                .map(|d| read_curve(d))
+                .collect::<Result<Vec<_>, _>>()?;
+            let seconds = seed_dirs
+                .iter()
+                .map(|d| Ok(read_timing(d)?.iter().map(|t| t.round_seconds).sum::<f64>()))
+                .collect::<Result<Vec<f64>, ExperimentError>>()?;
+            Ok(CellSummary {
+                cell,
+                task: config.task,
+                summary,
+                curves,
+                seconds_per_seed: (!seconds.is_empty())
+                    .then(|| seconds.iter().sum::<f64>() / seconds.len() as f64),
+            })
+        })
+        .collect()
+}
+
+/// The report as Markdown: a row per cell, with a column per axis.
+pub fn matrix_report_markdown(matrix: &Matrix, cells: &[CellSummary]) -> String {
+    let axes: Vec<&str> = matrix.axes.iter().map(|a| a.name.as_str()).collect();
+    let mut out = format!(
+        "| # | {} | task id | seeds | rounds | final success (mean ± 95% CI) | frames to 0.8 | valid transitions | wall-clock a seed (s) | commit |\n|{}\n",
+        axes.join(" | "),
+        "---|".repeat(axes.len() + 9)
+    );
+    for c in cells {
+        let values = c.cell.values.join(" | ");
+        let _ = match &c.summary {
+            None => writeln!(
+                out,
+                "| {} | {values} | `{}` | 0 | not run | - | - | - | - | - |",
+                c.cell.index, c.task
+            ),
+            Some(s) => writeln!(
+                out,
+                "| {} | {values} | `{}` | {} | {} | {:.3} ± {:.3} | {} | {:.1} | {} | {} |",
+                c.cell.index,
+                c.task,
+                s.seeds.len(),
+                rounds_cell(s),
+                s.final_success.0,
+                s.final_success.1,
+                frames_cell(s.frames_to[0]),
+                s.unique_transitions,
+                c.seconds_per_seed
+                    .map_or("-".to_owned(), |t| format!("{t:.1}")),
+                s.commits.join(", ")
+            ),
+        };
+    }
+    out
+}
+
+/// Writes `<out>/<matrix>/report.md` and one comparison chart per task
+/// (`<out>/<matrix>/<task>.svg`, the task's `/` as `-`) from what the cells' folders hold;
+/// returns the report's text and the charts' paths.
+pub fn write_matrix_report(
+    matrix: &Matrix,
+    out: &Path,
+    extra: &[String],
+) -> Result<(String, Vec<PathBuf>), ExperimentError> {
+    let cells = summarize_matrix(matrix, out, extra)?;
+    let dir = matrix.dir(out);
+    std::fs::create_dir_all(&dir).map_err(|e| ExperimentError::io(&dir, e))?;
+    let mut tasks: Vec<&str> = Vec::new();
+    for c in &cells {
+        if !tasks.contains(&c.task.as_str()) {
+            tasks.push(&c.task);
+        }
+    }
+    let mut charts = Vec::new();
+    for task in tasks {
+        let series: Vec<(String, Vec<Curve>)> = cells
+            .iter()
+            .filter(|c| c.task == task && !c.curves.is_empty())
+            .map(|c| (c.cell.name.clone(), c.curves.clone()))
+            .collect();
+        if series.is_empty() {
+            continue;
+        }
+        let path = dir.join(format!("{}.svg", task.replace('/', "-")));
+        let svg = comparison_svg(&format!("{}: {task}", matrix.name), &series);
+        std::fs::write(&path, svg).map_err(|e| ExperimentError::io(&path, e))?;
+        charts.push(path);
+    }
+    let text = matrix_report_markdown(matrix, &cells);
+    let path = dir.join(MATRIX_REPORT_FILE);
+    std::fs::write(&path, &text).map_err(|e| ExperimentError::io(&path, e))?;
+    Ok((text, charts))
+}
