@@ -1,5 +1,6 @@
 //! `cargo xtask setup-minihack`: a Python environment for the real MiniHack inside the project
-//! (`.venv-minihack`, git-ignored), with pinned packages, checked by starting a task.
+//! (`.venv-minihack`, git-ignored), with pinned packages (and TensorBoard, for reading run
+//! folders back), checked by starting a task.
 
 use std::path::Path;
 use std::process::Command;
@@ -10,14 +11,16 @@ use mead_envs::minihack::Task;
 use mead_envs::minihack::nle::{NleConfig, NleEnv, VENV_DIR};
 
 /// The pinned packages: the versions every measurement of the real game was made with
-/// (`docs/minihack-game.md`, and the parity data `cargo xtask measure-real` writes).
-pub const PACKAGES: [&str; 5] = [
+/// (`docs/minihack-game.md`, and the parity data `cargo xtask measure-real` writes), and
+/// TensorBoard, whose reader the tests use on the run folders' event files.
+pub const PACKAGES: [&str; 6] = [
     "nle==1.3.0",
     "minihack==1.0.2",
     "gymnasium==1.2.0",
     "numpy<3",
     // minihack imports pkg_resources, which setuptools 81 removed.
     "setuptools<81",
+    "tensorboard==2.20.0",
 ];
 
 fn run(cmd: &mut Command, what: &str) -> Result<()> {

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use crate::ExperimentError;
 use crate::provenance::{PROVENANCE_FILE, Provenance};
+use crate::tensorboard::EventFile;
 
 /// The resolved config of the run.
 pub const CONFIG_FILE: &str = "config.toml";
@@ -56,6 +57,7 @@ pub struct RunFolder {
     metrics: File,
     timing: File,
     episodes: File,
+    events: EventFile,
     /// Metric lines already on disk (a resumed run must reproduce them).
     pub written: Vec<String>,
 }
@@ -148,16 +150,14 @@ impl RunFolder {
         }
         // Keep only as many timing and episode rows as there are complete metric rounds.
         let rounds = written.len();
-        let timing = complete_lines(&dir.join(TIMING_FILE))?;
+        let mut timing = complete_lines(&dir.join(TIMING_FILE))?;
+        timing.truncate(rounds);
         fs::write(
             dir.join(TIMING_FILE),
-            timing
-                .iter()
-                .take(rounds)
-                .map(|l| format!("{l}\n"))
-                .collect::<String>(),
+            timing.iter().map(|l| format!("{l}\n")).collect::<String>(),
         )
         .map_err(|e| io(dir, e))?;
+        let events = EventFile::rebuild(dir, &written, &timing)?;
         let episodes = complete_lines(&dir.join(EPISODES_FILE))?;
         let keep: Vec<&String> = episodes
             .iter()
@@ -187,6 +187,7 @@ impl RunFolder {
             metrics: append(METRICS_FILE)?,
             timing: append(TIMING_FILE)?,
             episodes: append(EPISODES_FILE)?,
+            events,
             written,
         })
     }
@@ -203,7 +204,8 @@ impl RunFolder {
             .map_err(|e| io(path, e))
     }
 
-    /// Appends one round: its metrics line, its timing line and its episode rows.
+    /// Appends one round: its metrics line, its timing line and its episode rows (and the
+    /// round's TensorBoard event).
     pub fn append_round(
         &mut self,
         metrics: &str,
@@ -222,7 +224,8 @@ impl RunFolder {
             &mut self.metrics,
             &dir.join(METRICS_FILE),
             &format!("{metrics}\n"),
-        )
+        )?;
+        self.events.append_round(metrics, timing)
     }
 
     /// Writes a file of the run (e.g. the world graph).

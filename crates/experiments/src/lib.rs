@@ -1,20 +1,20 @@
 //! Experiments for MEAD: configs, run folders, metrics and learning curves.
 //!
-//! An [`ExperimentConfig`] is an experiment file and `--set key=value` overrides over the
-//! crates' own defaults (every key documented in `configs/defaults.toml`, which a test keeps
-//! equal to them): each section is the config type of the crate that owns it, and unknown
-//! keys and bad values are refused with the key named before any work starts. [`run_seed`]
-//! resolves the task, builds its Ab-MDPs and the agent the config names (MEAD, its
-//! ablations, the PPO baseline) through the two front doors, `mead_envs::TaskSpec::build`
-//! and `mead_agents::build_agent`, and runs one seed into `runs/<name>/<seed>/`: the resolved `config.toml`, `metrics.jsonl`
-//! (one deterministic line per round), `timing.jsonl` (wall-clock), `episodes.csv` (every
-//! evaluation episode) and, at the end, the learned `world_graph.dot`. Rounds are appended
-//! and flushed as they finish, so a killed run loses nothing written; an existing folder is
-//! refused, resumed (the written rounds are replayed and must come out the same) or restarted,
-//! never silently overwritten. [`write_learning_curve`] draws the seeds' evaluation success
-//! with a 95% confidence band. A [`Matrix`] (a base experiment × named axes of `--set`
-//! overrides) expands into cells, each an experiment of its own in `runs/<matrix>/<cell>/`,
-//! and [`write_matrix_report`] tables and charts them side by side.
+//! An [`ExperimentConfig`] is an experiment file and `--set key=value` overrides over the crates'
+//! own defaults (every key documented in `configs/defaults.toml`, which a test keeps equal to
+//! them): each section is the config type of the crate that owns it, and unknown keys and bad
+//! values are refused with the key named before any work starts. [`run_seed`] resolves the task,
+//! builds its Ab-MDPs and the agent the config names (MEAD, its ablations, the PPO baseline)
+//! through the two front doors, `mead_envs::TaskSpec::build` and `mead_agents::build_agent`, and
+//! runs one seed into `runs/<name>/<seed>/`: the resolved `config.toml`, `metrics.jsonl` (one
+//! deterministic line per round), `timing.jsonl` (wall-clock), `episodes.csv` (every evaluation
+//! episode), `events.out.tfevents.mead` (the same rounds for TensorBoard) and, at the end, the
+//! learned `world_graph.dot`. Rounds are appended and flushed as they finish, so a killed run
+//! loses nothing written; an existing folder is refused, resumed (the written rounds are replayed
+//! and must come out the same) or restarted, never silently overwritten. [`write_learning_curve`]
+//! draws the seeds' evaluation success with a 95% confidence band. A [`Matrix`] (a base experiment
+//! × named axes of `--set` overrides) expands into cells, each an experiment of its own in
+//! `runs/<matrix>/<cell>/`, and [`write_matrix_report`] tables and charts them side by side.
 //!
 //! ```no_run
 //! use mead_experiments::{ExperimentConfig, RunOptions, run_experiment};
@@ -37,6 +37,7 @@ mod plot;
 mod provenance;
 mod report;
 mod run;
+mod tensorboard;
 mod timing;
 
 pub use behaviours::{
@@ -60,4 +61,5 @@ pub use report::{Summary, report_markdown, report_table, summarize};
 pub use run::{
     CURVE_FILE, MetricsLine, RunOptions, read_curve, run_experiment, run_seed, write_learning_curve,
 };
+pub use tensorboard::{EventFile, TENSORBOARD_FILE};
 pub use timing::{TimingLine, read_timing};
