@@ -1,8 +1,8 @@
 # CI on GitHub Actions: the project's own checks (.ci/run: fmt, clippy, the tests, the
-# downstream example, packaging), and the ablation matrix at smoke size, one job per cell of
-# configs/matrix/paper-ablations.toml (one seed, 2000 frames), each uploading its run folder,
-# then one job that writes the matrix report from them. A test (tests/tests/ci_workflow.rs)
-# keeps the cells listed here equal to the matrix file's.
+# downstream example, packaging), and the ablation matrices at smoke size, one job per cell of
+# every configs/matrix/*.toml (one seed, 2000 frames), each uploading its run folder, then one
+# job that writes each matrix's report from them. A test (tests/tests/ci_workflow.rs) keeps
+# the cells listed here equal to the matrix files'.
 name: ci
 
 on:
@@ -30,24 +30,31 @@ jobs:
     strategy:
       fail-fast: false
       matrix:
-        cell:
-          - freeze-wand+attention
-          - freeze-wand+count
-          - freeze-wand+random-explore
-          - freeze-wand+random-embedding
-          - levitate-potion+attention
-          - levitate-potion+count
-          - levitate-potion+random-explore
-          - levitate-potion+random-embedding
+        include:
+          - { matrix: crafting-kmeans, cell: 4-steps+attention }
+          - { matrix: crafting-kmeans, cell: 4-steps+kmeans-dijkstra }
+          - { matrix: crafting-kmeans, cell: 4-steps+kmeans-greedy }
+          - { matrix: paper-ablations, cell: freeze-wand+attention }
+          - { matrix: paper-ablations, cell: freeze-wand+count }
+          - { matrix: paper-ablations, cell: freeze-wand+random-explore }
+          - { matrix: paper-ablations, cell: freeze-wand+random-embedding }
+          - { matrix: paper-ablations, cell: freeze-wand+kmeans-dijkstra }
+          - { matrix: paper-ablations, cell: freeze-wand+kmeans-greedy }
+          - { matrix: paper-ablations, cell: levitate-potion+attention }
+          - { matrix: paper-ablations, cell: levitate-potion+count }
+          - { matrix: paper-ablations, cell: levitate-potion+random-explore }
+          - { matrix: paper-ablations, cell: levitate-potion+random-embedding }
+          - { matrix: paper-ablations, cell: levitate-potion+kmeans-dijkstra }
+          - { matrix: paper-ablations, cell: levitate-potion+kmeans-greedy }
     steps:
       - uses: actions/checkout@v4
       - uses: dtolnay/rust-toolchain@1.95.0
       - uses: Swatinem/rust-cache@v2
       - name: The cell at smoke size
-        run: cargo xtask matrix configs/matrix/paper-ablations.toml --smoke --cell "${{ matrix.cell }}" --out runs
+        run: cargo xtask matrix "configs/matrix/${{ matrix.matrix }}.toml" --smoke --cell "${{ matrix.cell }}" --out runs
       - uses: actions/upload-artifact@v4
         with:
-          name: cell-${{ matrix.cell }}
+          name: cell-${{ matrix.matrix }}-${{ matrix.cell }}
           path: runs/
 
   report:
@@ -64,11 +71,14 @@ jobs:
           pattern: cell-*
           path: runs/
           merge-multiple: true
-      - name: The matrix report
-        run: cargo xtask matrix configs/matrix/paper-ablations.toml --smoke --out runs --report
+      - name: The matrix reports
+        run: |
+          for matrix in configs/matrix/*.toml; do
+            cargo xtask matrix "$matrix" --smoke --out runs --report
+          done
       - uses: actions/upload-artifact@v4
         with:
-          name: report
+          name: reports
           path: |
-            runs/paper-ablations/report.md
-            runs/paper-ablations/*.svg
+            runs/*/report.md
+            runs/*/*.svg

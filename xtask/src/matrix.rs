@@ -191,23 +191,35 @@ fn slurm_script(matrix: &Matrix, o: &Options, cells: &[Cell]) -> Result<String> 
 }
 
 /// Refuses a cell folder written with another config (the matrix file or the overrides
-/// changed since), naming it, before any cell starts.
+/// changed since), naming it, before any cell starts; says whether the seed is finished.
+///
+/// A finished seed counts as the same when its saved config reads back as the cell's (so
+/// keys added to the code since, at their defaults, do not make it stale); a stopped one must
+/// match the text exactly, as its resumed process checks.
 fn check_folder(config: &ExperimentConfig, out: &Path, cell: &Cell, seed: u64) -> Result<bool> {
     let dir = config.seed_dir(out, seed);
     let found = RunFolder::inspect(&dir)?;
-    if found != Found::Fresh {
-        // The seed's own process writes the config with its seed alone.
-        let mut own = config.clone();
-        own.seeds = vec![seed];
-        let on_disk = std::fs::read_to_string(dir.join(CONFIG_FILE)).unwrap_or_default();
-        if on_disk != own.to_toml() {
-            bail!(
-                "cell {} ({}) seed {seed}: {} was run with another config than the matrix now gives (the matrix file or the overrides changed); move it away, or run with the same ones",
-                cell.index,
-                cell.name,
-                dir.display()
-            );
-        }
+    if found == Found::Fresh {
+        return Ok(false);
+    }
+    // The seed's own process writes the config with its seed alone.
+    let mut own = config.clone();
+    own.seeds = vec![seed];
+    let path = dir.join(CONFIG_FILE);
+    let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+    let same = if found == Found::Done {
+        ExperimentConfig::from_str_with(&on_disk, &path.display().to_string(), &[])
+            .is_ok_and(|saved| saved == own)
+    } else {
+        on_disk == own.to_toml()
+    };
+    if !same {
+        bail!(
+            "cell {} ({}) seed {seed}: {} was run with another config than the matrix now gives (the matrix file or the overrides changed); move it away, or run with the same ones",
+            cell.index,
+            cell.name,
+            dir.display()
+        );
     }
     Ok(found == Found::Done)
 }

@@ -1,6 +1,6 @@
 //! [`AgentsConfig`]: every agent's settings, each section owned by the crate whose type it is
 //! and checked by that type's own `validate` — the `[agent]`, `[mcts]`, `[dijkstra]`,
-//! `[model]`, `[count]` and `[ppo]` sections of an experiment file.
+//! `[model]`, `[count]`, `[kmeans]` and `[ppo]` sections of an experiment file.
 
 use mead_abstraction::ConfigError;
 use mead_abstraction::config::{check_count, check_number};
@@ -8,7 +8,7 @@ use mead_planners::{DijkstraConfig, MctsConfig};
 use mead_world_model::AttentionConfig;
 use serde::{Deserialize, Serialize};
 
-use crate::{CountConfig, PpoBaselineConfig, agent_kind, learner_kind};
+use crate::{CountConfig, KMeansConfig, PlannerKind, PpoBaselineConfig, agent_kind, learner_kind};
 
 /// `[agent]`: which agent runs, its schedule, and what every kind shares.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -30,6 +30,9 @@ pub struct AgentSection {
     /// Weight, in tries, of the model against an evaluation episode's own outcomes
     /// ([`EpisodeMemory`](crate::EpisodeMemory); ours, 2; 0 is the paper's plain replanning).
     pub episode_memory: f64,
+    /// The evaluation planner of a model-based agent: a name of
+    /// [`PLANNERS`](crate::PLANNERS) ("dijkstra", the paper's).
+    pub planner: String,
 }
 
 impl Default for AgentSection {
@@ -42,6 +45,7 @@ impl Default for AgentSection {
             k: mead_abstraction::DEFAULT_K,
             model: "attention".into(),
             episode_memory: 2.0,
+            planner: "dijkstra".into(),
         }
     }
 }
@@ -54,6 +58,7 @@ impl AgentSection {
     pub fn validate(&self) -> Result<(), ConfigError> {
         agent_kind(&self.kind)?;
         learner_kind(&self.model)?;
+        PlannerKind::parse(&self.planner)?;
         check_count("total_frames", self.total_frames, 1, Self::MAX_FRAMES)?;
         check_count(
             "frames_per_round",
@@ -82,6 +87,8 @@ pub struct AgentsConfig {
     pub model: AttentionConfig,
     /// The non-parametric count model (`agent.model = "count"`).
     pub count: CountConfig,
+    /// NCS's k-means model (`agent.model = "kmeans"`).
+    pub kmeans: KMeansConfig,
     /// The PPO baseline (`agent.kind = "ppo"`).
     pub ppo: PpoBaselineConfig,
 }
@@ -95,6 +102,7 @@ impl AgentsConfig {
         self.dijkstra.validate().map_err(|e| e.within("dijkstra"))?;
         self.model.validate().map_err(|e| e.within("model"))?;
         self.count.validate().map_err(|e| e.within("count"))?;
+        self.kmeans.validate().map_err(|e| e.within("kmeans"))?;
         self.ppo.validate().map_err(|e| e.within("ppo"))?;
         (agent_kind(&self.agent.kind)?.check)(self)
     }

@@ -1,5 +1,5 @@
-//! The two learners of the paper: the discriminative attention model (MEAD) and the
-//! non-parametric count model it is compared with.
+//! The learners: the paper's discriminative attention model (MEAD), the non-parametric count
+//! model it is compared with, and (in its own file) NCS's k-means model.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -10,6 +10,7 @@ use mead_abstraction::{AbstractState, ConfigError, Identity, SuccessModel, Trans
 use mead_world_model::{AttentionConfig, AttentionModel, CompiledModel, NonParametric};
 use serde::{Deserialize, Serialize};
 
+use crate::kmeans_learner::KMeansLearner;
 use crate::learner::{FitSummary, Learner, accuracy};
 use crate::{AgentError, AgentsConfig};
 
@@ -42,6 +43,14 @@ pub const LEARNERS: &[LearnerKind] = &[
         name: "count",
         about: "the non-parametric count model, `[count]`",
         build: |config, _, _| Ok(Box::new(CountLearner::from_config(&config.count))),
+    },
+    LearnerKind {
+        name: "kmeans",
+        about: "NCS's k-means over attribute vectors with edges between the cores, `[kmeans]`",
+        build: |config, num_attributes, _| {
+            let learner = KMeansLearner::new(config.kmeans.clone(), num_attributes);
+            Ok(Box::new(learner))
+        },
     },
 ];
 

@@ -16,7 +16,7 @@
 //! task a registry can build; evaluation success is always the environment's own reward.
 //!
 //! ```
-//! use mead_agents::{CountLearner, ExplorerKind, MeadAgent, MeadConfig};
+//! use mead_agents::{CountLearner, ExplorerKind, MeadAgent, MeadConfig, PlannerKind};
 //! use mead_planners::{DijkstraConfig, MctsConfig};
 //!
 //! let task = mead_envs::lookup("minihack/levitate-potion")?;
@@ -26,6 +26,7 @@
 //!     eval_episodes: 2,
 //!     explorer: ExplorerKind::Mcts(MctsConfig::default()),
 //!     dijkstra: DijkstraConfig::default(),
+//!     planner: PlannerKind::Dijkstra,
 //!     episode_memory: 2.0,
 //! };
 //! let mut agent = MeadAgent::new(
@@ -47,6 +48,7 @@ mod config;
 mod error;
 mod explorer;
 mod kinds;
+mod kmeans_learner;
 mod learner;
 mod learners;
 mod mead;
@@ -59,6 +61,7 @@ pub use config::{AgentSection, AgentsConfig};
 pub use error::AgentError;
 pub use explorer::{Explorer, ExplorerKind};
 pub use kinds::{AGENT_KINDS, AgentKind, BuildFn, agent_kind, build_agent};
+pub use kmeans_learner::{KMeansConfig, KMeansLearner};
 pub use learner::{FitSummary, Learner, accuracy};
 pub use learners::{
     AttentionLearner, CountConfig, CountLearner, LEARNERS, LearnerBuildFn, LearnerKind,
@@ -66,7 +69,7 @@ pub use learners::{
 };
 pub use mead::{
     DynMeadAgent, EvalEpisode, MAX_CONSECUTIVE_INTERRUPTIONS, MODEL_DIR, MeadAgent, MeadConfig,
-    RoundMetrics, RoundReport, RoundSeconds, TraceStep,
+    PLANNERS, PlannerKind, RoundMetrics, RoundReport, RoundSeconds, TraceStep,
 };
 pub use memory::{Corrected, EpisodeMemory};
 pub use ppo_baseline::{AbMdpLearningEnv, PPO_DIR, PpoAgent, PpoAgentConfig, PpoBaselineConfig};

@@ -4,11 +4,12 @@
 use std::collections::BTreeSet;
 use std::time::Instant;
 
+use mead_abstraction::ConfigError;
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
 use mead_abstraction::{
     AbstractEnv, AbstractState, Attribute, Behaviour, Goal, Identity, SuccessModel, TransitionStats,
 };
-use mead_planners::{DijkstraConfig, Plan, plan_to_goal};
+use mead_planners::{DijkstraConfig, Plan, greedy_to_goal, plan_to_goal};
 use rand_chacha::rand_core::Rng as _;
 use serde::{Deserialize, Serialize};
 
@@ -61,9 +62,46 @@ pub(crate) fn build_mead(
         eval_episodes: a.eval_episodes,
         explorer,
         dijkstra: config.dijkstra.clone(),
+        planner: PlannerKind::parse(&a.planner)?,
         episode_memory: a.episode_memory,
     };
     MeadAgent::new(explore, eval, learner, mead, goal.clone(), seed)
+}
+
+/// How a model-based agent plans to the goal in evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlannerKind {
+    /// Dijkstra on −log f (the paper's), `[dijkstra]`.
+    Dijkstra,
+    /// NCS's greedy one-step planner (`mead_planners::greedy_to_goal`), pruning edges below
+    /// `dijkstra.min_prob`.
+    Greedy,
+}
+
+/// Every planner's name in `[agent] planner`, with one line on it.
+pub const PLANNERS: &[(&str, &str)] = &[
+    ("dijkstra", "Dijkstra on -log f, the paper's"),
+    ("greedy", "NCS's greedy one-step planner"),
+];
+
+impl PlannerKind {
+    /// The planner called `name`; the error (key `planner`) lists the known ones.
+    pub fn parse(name: &str) -> Result<Self, ConfigError> {
+        match name {
+            "dijkstra" => Ok(Self::Dijkstra),
+            "greedy" => Ok(Self::Greedy),
+            _ => {
+                let known: Vec<String> = PLANNERS
+                    .iter()
+                    .map(|(n, about)| format!("{n:?} ({about})"))
+                    .collect();
+                Err(ConfigError::new(
+                    "planner",
+                    format!("{name:?} is not a planner; known: {}", known.join(", ")),
+                ))
+            }
+        }
+    }
 }
 
 /// The folder of a run that holds MEAD's fitted model.
@@ -86,6 +124,8 @@ pub struct MeadConfig {
     pub explorer: ExplorerKind,
     /// Dijkstra's settings for evaluation.
     pub dijkstra: DijkstraConfig,
+    /// The evaluation planner (Dijkstra, the paper's, or NCS's greedy one).
+    pub planner: PlannerKind,
     /// Weight, in tries, of the model's prediction against the outcomes an evaluation episode
     /// has seen of the same (X, b) ([`EpisodeMemory`]); 0 is the paper's plain replanning.
     pub episode_memory: f64,
@@ -533,13 +573,22 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
         let model = self
             .memory
             .corrected(self.learner.model(), self.config.episode_memory);
-        plan_to_goal(
-            &model,
-            &candidates,
-            state,
-            &self.goal,
-            &self.config.dijkstra,
-        )
+        match self.config.planner {
+            PlannerKind::Dijkstra => plan_to_goal(
+                &model,
+                &candidates,
+                state,
+                &self.goal,
+                &self.config.dijkstra,
+            ),
+            PlannerKind::Greedy => greedy_to_goal(
+                &model,
+                &candidates,
+                state,
+                &self.goal,
+                self.config.dijkstra.min_prob,
+            ),
+        }
     }
 
     /// The first behaviour of `plan`, or (no plan, counted in `unplanned`) a random candidate.

@@ -6,7 +6,7 @@ use std::cell::Cell;
 use std::rc::Rc;
 
 use mead_abstraction::{AbMdp, Env, EnvError, Step};
-use mead_agents::{AgentError, CountLearner, ExplorerKind, MeadAgent, MeadConfig};
+use mead_agents::{AgentError, CountLearner, ExplorerKind, MeadAgent, MeadConfig, PlannerKind};
 use mead_envs::minihack::behaviours::MiniHackBehaviours;
 use mead_envs::minihack::lite::LiteEnv;
 use mead_envs::minihack::map::MiniHackMap;
@@ -98,6 +98,7 @@ fn agent(explore: Flaky, eval: Flaky, frames: u64) -> MeadAgent<FlakyAbMdp, Coun
         eval_episodes: 100,
         explorer: ExplorerKind::Mcts(MctsConfig::default()),
         dijkstra: DijkstraConfig::default(),
+        planner: PlannerKind::Dijkstra,
         episode_memory: 2.0,
     };
     let goal = mead_envs::lookup("minihack/levitate-potion")

@@ -2,7 +2,9 @@
 //! measured by the environment's own reward over 100 fresh evaluation episodes.
 //! (The uniformly random policy succeeds in 35% of Levitate-Potion episodes.)
 
-use mead_agents::{AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig};
+use mead_agents::{
+    AttentionLearner, CountLearner, ExplorerKind, Learner, MeadAgent, MeadConfig, PlannerKind,
+};
 use mead_planners::{DijkstraConfig, MctsConfig};
 use mead_world_model::AttentionConfig;
 
@@ -14,6 +16,7 @@ fn learn(learner: impl Learner, frames: u64, seed: u64) -> Vec<f64> {
         eval_episodes: 100,
         explorer: ExplorerKind::Mcts(MctsConfig::default()),
         dijkstra: DijkstraConfig::default(),
+        planner: PlannerKind::Dijkstra,
         episode_memory: 2.0,
     };
     let mut agent = MeadAgent::new(

@@ -1,5 +1,6 @@
-//! Planners over any success model f(X, b): Dijkstra to a goal, count-based MCTS exploration,
-//! and world-graph extraction (GX-Chen, Marino and Fergus, ICLR 2025, §3.2–3.3).
+//! Planners over any success model f(X, b): Dijkstra to a goal (and NCS's greedy one-step
+//! planner, [`greedy_to_goal`], for comparison), count-based MCTS exploration, and world-graph
+//! extraction (GX-Chen, Marino and Fergus, ICLR 2025, §3.2–3.3).
 //!
 //! Every planner sees the world only through a [`SuccessModel`] and a [`Candidates`] set: the
 //! graph it searches has an edge X → Δ(X, b) for each candidate behaviour b, and the model's
@@ -79,6 +80,7 @@ mod config;
 mod dijkstra;
 mod dot;
 mod graph;
+mod greedy;
 mod imagination;
 mod mcts;
 mod reward;
@@ -91,5 +93,6 @@ pub use dijkstra::{DijkstraConfig, Plan, plan_to_goal};
 pub use graph::{
     Edge, StrongestCandidate, WorldGraph, extract_world_graph, extract_world_graph_from,
 };
+pub use greedy::{goal_progress, greedy_to_goal};
 pub use mcts::{Decision, Mcts, MctsConfig, Reason, RootChild};
 pub use reward::{VisitCounts, intrinsic_reward, max_intrinsic_reward};

@@ -9,7 +9,8 @@
 //! attribute) pairs, each embedded as identity embedding ++ attribute one-hot, which is what
 //! makes the exact "pair-table" training fast. [`AttentionModel::compile`] turns a fitted model
 //! into a [`CompiledModel`], plain Rust tables that planners query in microseconds. The
-//! baseline [`NonParametric`] plans with ρ itself (Zhang et al., 2018).
+//! baseline [`NonParametric`] plans with ρ itself (Zhang et al., 2018), and [`KMeansModel`] is
+//! the k-means model of NCS (Chang et al., 2023): cores of attribute vectors, edges between them.
 //!
 //! Everything implements [`SuccessModel`](mead_abstraction::SuccessModel) where it can, and
 //! knows nothing of environments or planners. Fits are deterministic given a seed: batches and
@@ -58,6 +59,7 @@ mod dataset;
 mod dense;
 mod error;
 mod init;
+mod kmeans;
 mod net;
 mod nonparametric;
 mod pair_loss;
@@ -77,6 +79,7 @@ pub use config::{AttentionConfig, IdentityEmbeddingKind};
 pub use cost::{Gemm, StepFlops, StepShape, gemm_seconds};
 pub use error::WorldModelError;
 pub use init::random_identity_vector;
+pub use kmeans::{KMeansModel, kmeans};
 pub use nonparametric::NonParametric;
 pub use persist::{MODEL_FILE, WEIGHTS_FILE};
 pub use report::FitReport;
