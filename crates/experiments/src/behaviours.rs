@@ -53,7 +53,8 @@ pub fn learned_behaviours(
         .collect::<Result<Vec<_>, _>>()?;
     let names: Vec<&'static str> = envs[0].attributes().to_vec();
     let started = Instant::now();
-    let learned = learn_behaviours(b, envs, config.agents.agent.k, learn_seed, |row| {
+    let k = config.agents.agent.k;
+    let learned = learn_behaviours(b, envs, &spec.goal, k, learn_seed, |row| {
         let stats = &row.stats;
         if progress && stats.update % 50 == 0 {
             eprintln!(

@@ -41,8 +41,8 @@ pub struct BehavioursConfig {
     /// The success rate at which a kind counts as possible and is proposed at full weight;
     /// rarer kinds are proposed in proportion (0.05).
     pub possible_rate: f64,
-    /// Extra penalty of a failed attempt that ended the low-level episode with the task's
-    /// reward (0 is the paper's ±1; 1).
+    /// Extra penalty of a failed attempt that ended the low-level episode in an abstract
+    /// state where the task's goal holds (0 is the paper's ±1; 1).
     pub ending_penalty: f64,
     /// Share of the behaviour-learning frames trained on the paper's ±1 before the ending
     /// penalty applies (0).

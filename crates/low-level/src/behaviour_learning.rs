@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng, unit};
 use mead_abstraction::{
-    AbstractState, Attribute, Behaviour, EnvError, ObservedEnv, single_item_behaviours,
+    AbstractState, Attribute, Behaviour, EnvError, Goal, ObservedEnv, single_item_behaviours,
 };
 
 use crate::{LearningEnv, Outcome};
@@ -79,8 +79,9 @@ impl AttemptTally {
 /// episode ended: the max-k Ab-MDP's rule), the attempt ends, terminated, with reward
 /// [`SUCCESS_REWARD`] if the new state holds b's item with its new attribute and
 /// [`FAILURE_REWARD`] otherwise (less the [ending penalty](Self::with_ending_penalty)
-/// when the failure ended the low-level episode with the task's reward); every other step
-/// pays 0.
+/// when the failure ended the low-level episode in a state where the task's goal holds);
+/// every other step pays 0. Nothing here reads the environment's reward: every signal comes
+/// from the abstract states, the behaviour and whether the low-level episode ended.
 ///
 /// The low-level episode runs on across attempts: a reset starts a new low-level episode
 /// (from its seed) only once the last one ended, so later attempts start from the states that
@@ -97,6 +98,8 @@ pub struct BehaviourLearningEnv<O> {
     uniform_share: f64,
     possible_rate: f64,
     ending_penalty: f32,
+    /// The abstract states whose reaching, at the end of an episode, the penalty pays for.
+    ending_goal: Goal,
     /// Primitive steps before the ending penalty applies.
     penalty_after: u64,
     /// Primitive steps taken.
@@ -128,6 +131,7 @@ impl<O: ObservedEnv> BehaviourLearningEnv<O> {
             uniform_share: 1.0,
             possible_rate: 0.05,
             ending_penalty: 0.0,
+            ending_goal: Goal::Any(Vec::new()),
             penalty_after: 0,
             steps: 0,
             outcomes: BTreeMap::new(),
@@ -170,10 +174,11 @@ impl<O: ObservedEnv> BehaviourLearningEnv<O> {
     }
 
     /// Once this environment has taken `after` primitive steps, a failed attempt whose step
-    /// ended the low-level episode with a positive reward (the task's event, set off by
-    /// accident) pays [`FAILURE_REWARD`] − `penalty` instead of
+    /// ended the low-level episode in an abstract state where `goal` holds (the task's goal,
+    /// set off by accident) pays [`FAILURE_REWARD`] − `penalty` instead of
     /// [`FAILURE_REWARD`]; every other failure, a death or the time limit included, pays
-    /// [`FAILURE_REWARD`].
+    /// [`FAILURE_REWARD`]. The goal is the task's predicate on abstract states (the one MEAD
+    /// plans to), not its reward, so behaviour learning stays reward-free.
     ///
     /// The paper's reward (the default, `penalty = 0`) pays every failure alike, so a policy
     /// asked for an impossible behaviour is free to set off a possible one that ends the
@@ -186,9 +191,10 @@ impl<O: ObservedEnv> BehaviourLearningEnv<O> {
     /// never learned to zap the wand, as early zaps mostly kill the hero. Where the skill
     /// that ends the episode is itself hard to find (the zap), `after` lets the policy learn
     /// it on the paper's reward first. `penalty` is clamped to at least 0.
-    pub fn with_ending_penalty(mut self, penalty: f32, after: u64) -> Self {
+    pub fn with_ending_penalty(mut self, penalty: f32, after: u64, goal: Goal) -> Self {
         self.ending_penalty = penalty.max(0.0);
         self.penalty_after = after;
+        self.ending_goal = goal;
         self
     }
 
@@ -310,7 +316,7 @@ impl<O: ObservedEnv> LearningEnv for BehaviourLearningEnv<O> {
         let behaviour = self.behaviour.ok_or(EnvError::NotReset)?;
         let step = self.env.step(action)?;
         self.steps += 1;
-        let (done, paid) = (step.done(), step.reward > 0.0);
+        let done = step.done();
         let changed = *self.env.state() != self.before;
         if !changed {
             self.unchanged += 1;
@@ -323,7 +329,10 @@ impl<O: ObservedEnv> LearningEnv for BehaviourLearningEnv<O> {
             self.live = false;
         }
         let success = behaviour.succeeded(&self.before, self.env.state());
-        let ended = !success && done && paid && self.steps > self.penalty_after;
+        let ended = !success
+            && done
+            && self.steps > self.penalty_after
+            && self.ending_goal.is_reached(self.env.state());
         self.changed = (success && !done)
             .then(|| mead_abstraction::Item::new(behaviour.item.identity, behaviour.to));
         let outcome = self

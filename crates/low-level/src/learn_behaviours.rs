@@ -1,7 +1,7 @@
 //! [`learn_behaviours`]: behaviour learning from start to end (paper §4.4), over copies of
 //! any [`ObservedEnv`]; the caller decides what to write where.
 
-use mead_abstraction::ObservedEnv;
+use mead_abstraction::{Goal, ObservedEnv};
 
 use crate::{AttemptTally, BehaviourLearningEnv, BehavioursConfig, Ppo, PpoError, SyncVecEnv};
 use crate::{UpdateStats, VecEnv as _};
@@ -37,9 +37,10 @@ pub struct LearnedPolicy {
 }
 
 /// Trains one goal-conditioned policy π(s, b) on `envs` (the copies, each one
-/// [`BehaviourLearningEnv`] with `config`'s proposals and penalty, `k` the max-k limit) for
-/// `config.frames` primitive steps, every random stream from `seed`; `progress` sees each
-/// update with its attempt success rate.
+/// [`BehaviourLearningEnv`] with `config`'s proposals and its ending penalty for reaching
+/// `goal`, the task's goal, by accident; `k` the max-k limit) for `config.frames` primitive
+/// steps, every random stream from `seed`; `progress` sees each update with its attempt
+/// success rate. The environments' rewards are never read.
 ///
 /// # Panics
 ///
@@ -47,6 +48,7 @@ pub struct LearnedPolicy {
 pub fn learn_behaviours<O: ObservedEnv>(
     config: &BehavioursConfig,
     envs: Vec<O>,
+    goal: &Goal,
     k: u32,
     seed: u64,
     mut progress: impl FnMut(&BehaviourCurveRow),
@@ -60,7 +62,7 @@ pub fn learn_behaviours<O: ObservedEnv>(
             BehaviourLearningEnv::new(env, k)
                 .with_follow_through(config.follow_through)
                 .with_success_weighting(config.uniform_proposals, config.possible_rate)
-                .with_ending_penalty(config.ending_penalty as f32, penalty_after)
+                .with_ending_penalty(config.ending_penalty as f32, penalty_after, goal.clone())
         })
         .collect();
     let mut env = SyncVecEnv::new(copies, seed);

@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use mead_abstraction::{
-    AbMdp, AbstractState, Attribute, Behaviour, Env, EnvError, Identity, Item, ObjectMap,
+    AbMdp, AbstractState, Attribute, Behaviour, Env, EnvError, Goal, Identity, Item, ObjectMap,
     PolicyInput, Step,
 };
 use mead_low_level::{
@@ -158,15 +158,17 @@ impl Env for EndsAtThree {
     }
 }
 
-/// The rewards of 600 attempts on [`EndsAtThree`] with an ending penalty of 0.5 from `after`
-/// steps, by what happened.
+/// The rewards of 600 attempts on [`EndsAtThree`] with an ending penalty of 0.5 for ending the
+/// episode at the goal (3) from `after` steps, by what happened.
 fn ending_rewards(after: u64) -> std::collections::BTreeMap<&'static str, Vec<f32>> {
     let observed = mead_abstraction::Observed::new(
         EndsAtThree(Counter { value: 0, steps: 0 }),
         CounterMap(AbstractState::default()),
         Arc::new(Input),
     );
-    let mut env = BehaviourLearningEnv::new(observed, 4).with_ending_penalty(0.5, after);
+    // The goal: the counter at 3 (where the environment also pays its reward, unread).
+    let goal = Goal::item(Item::new(Identity(0), Attribute(3)));
+    let mut env = BehaviourLearningEnv::new(observed, 4).with_ending_penalty(0.5, after, goal);
     let (mut obs, mut mask) = (vec![0.0; 8], vec![false; 3]);
     let mut paid = std::collections::BTreeMap::<&str, Vec<f32>>::new();
     for seed in 0..600 {
