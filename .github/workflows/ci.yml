@@ -40,12 +40,16 @@ jobs:
           - { matrix: paper-ablations, cell: freeze-wand+random-embedding }
           - { matrix: paper-ablations, cell: freeze-wand+kmeans-dijkstra }
           - { matrix: paper-ablations, cell: freeze-wand+kmeans-greedy }
+          - { matrix: paper-ablations, cell: freeze-wand+attention-no-memory }
+          - { matrix: paper-ablations, cell: freeze-wand+kmeans-dijkstra-no-memory }
           - { matrix: paper-ablations, cell: levitate-potion+attention }
           - { matrix: paper-ablations, cell: levitate-potion+count }
           - { matrix: paper-ablations, cell: levitate-potion+random-explore }
           - { matrix: paper-ablations, cell: levitate-potion+random-embedding }
           - { matrix: paper-ablations, cell: levitate-potion+kmeans-dijkstra }
           - { matrix: paper-ablations, cell: levitate-potion+kmeans-greedy }
+          - { matrix: paper-ablations, cell: levitate-potion+attention-no-memory }
+          - { matrix: paper-ablations, cell: levitate-potion+kmeans-dijkstra-no-memory }
     steps:
       - uses: actions/checkout@v4
       - uses: dtolnay/rust-toolchain@1.95.0
