@@ -10,3 +10,11 @@ pub fn number(it: &mut std::slice::Iter<'_, String>, name: &str) -> Result<u64> 
     v.parse()
         .with_context(|| format!("{name} {v:?}: not a whole number"))
 }
+
+/// The value of `--jobs`: a positive number of processes.
+pub fn jobs(v: &str) -> Result<usize> {
+    v.parse()
+        .ok()
+        .filter(|&j| j > 0)
+        .with_context(|| format!("--jobs {v:?}: expected a positive number"))
+}

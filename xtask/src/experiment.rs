@@ -61,14 +61,7 @@ impl Options {
                 "--resume" => o.existing = Existing::Resume,
                 "--restart" => o.existing = Existing::Restart,
                 "--out" => o.out = PathBuf::from(value("--out")?),
-                "--jobs" => {
-                    let v = value("--jobs")?;
-                    o.jobs = v
-                        .parse()
-                        .ok()
-                        .filter(|&j| j > 0)
-                        .with_context(|| format!("--jobs {v:?}: expected a positive number"))?;
-                }
+                "--jobs" => o.jobs = crate::args::jobs(&value("--jobs")?)?,
                 flag if flag.starts_with("--") => bail!(
                     "unknown option {flag:?} for `experiment` (known: --seeds, --set, --resume, --restart, --out, --jobs)"
                 ),

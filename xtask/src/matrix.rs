@@ -62,14 +62,7 @@ impl Options {
                     .with_context(|| format!("{name} needs a value"))
             };
             match arg.as_str() {
-                "--jobs" => {
-                    let v = value("--jobs")?;
-                    o.jobs = v
-                        .parse()
-                        .ok()
-                        .filter(|&j| j > 0)
-                        .with_context(|| format!("--jobs {v:?}: expected a positive number"))?;
-                }
+                "--jobs" => o.jobs = crate::args::jobs(&value("--jobs")?)?,
                 "--out" => o.out = PathBuf::from(value("--out")?),
                 "--set" => o.sets.push(value("--set")?),
                 "--smoke" => o.smoke = true,

@@ -68,6 +68,15 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// The empty plan of a start that already satisfies the goal.
+    pub fn reached(start: &AbstractState) -> Self {
+        Self {
+            behaviours: Vec::new(),
+            states: vec![start.clone()],
+            success_prob: 1.0,
+        }
+    }
+
     /// The behaviour to execute now, `None` when the start already satisfies the goal.
     pub fn first_behaviour(&self) -> Option<Behaviour> {
         self.behaviours.first().copied()
@@ -108,11 +117,7 @@ pub fn plan_to_goal(
     config: &DijkstraConfig,
 ) -> Option<Plan> {
     if goal.is_reached(start) {
-        return Some(Plan {
-            behaviours: Vec::new(),
-            states: vec![start.clone()],
-            success_prob: 1.0,
-        });
+        return Some(Plan::reached(start));
     }
     let mut nodes = vec![Node {
         state: start.clone(),

@@ -32,11 +32,7 @@ pub fn greedy_to_goal(
     min_prob: f64,
 ) -> Option<Plan> {
     if goal.is_reached(start) {
-        return Some(Plan {
-            behaviours: Vec::new(),
-            states: vec![start.clone()],
-            success_prob: 1.0,
-        });
+        return Some(Plan::reached(start));
     }
     let now = goal_progress(goal, start);
     let behaviours = candidates.candidates(start);
