@@ -2,7 +2,8 @@
 # downstream example, packaging), and the ablation matrices at smoke size, one job per cell of
 # every configs/matrix/*.toml (one seed, 2000 frames), each uploading its run folder, then one
 # job that writes each matrix's report from them. A test (tests/tests/ci_workflow.rs) keeps
-# the cells listed here equal to the matrix files'.
+# the cells listed here equal to the matrix files'; `cargo xtask matrix <file> --emit github`
+# prints a matrix file's entries.
 name: ci
 
 on:

@@ -5,10 +5,10 @@
 //!   [--out runs] [--jobs N]`: MEAD on a task, one process per seed, into
 //!   `runs/<name>/<seed>/`, then the learning curve across seeds.
 //! - `matrix <matrix.toml> [--jobs N] [--out runs] [--set key=value ...] [--smoke] [--cell I]
-//!   [--emit slurm] [--list] [--report]`: an ablation matrix (a base experiment × named
+//!   [--emit slurm|github] [--list] [--report]`: an ablation matrix (a base experiment × named
 //!   axes), every cell's seeds resumed or run into `runs/<matrix>/<cell>/<seed>/`, then one
 //!   report (`report.md` and a comparison chart per task); `--emit slurm` writes a SLURM
-//!   array script of the cells instead.
+//!   array script of the cells instead, `--emit github` the workflow's job-matrix entries.
 //! - `setup-minihack [--python P]`: the project's Python environment for the real MiniHack.
 //! - `measure-real [--episodes N] [--bolt-trials N] [--resets N] [--groups G] [--out PATH]`:
 //!   re-measures the real game's numbers of the lite port's parity table into its data file.
@@ -50,7 +50,7 @@ commands:
       runs/<name>/learning_curve.svg. An existing run folder is refused unless --resume
       (replay and continue) or --restart (delete and rerun). Logs: RUST_LOG=info.
   matrix <matrix.toml> [--jobs N] [--out runs] [--set key=value ...] [--smoke] [--cell I]
-         [--emit slurm] [--list] [--report]
+         [--emit slurm|github] [--list] [--report]
       an ablation matrix (configs/matrix/): a base experiment × named axes of overrides,
       expanded into cells run into runs/<matrix>/<cell>/<seed>/, each seed a process;
       finished seeds are skipped and stopped ones resumed, so a killed matrix goes on where
@@ -58,9 +58,10 @@ commands:
       frames to 0.8, valid transitions, wall-clock, commit) and a comparison chart per task.
       --set applies to every cell, --smoke adds the matrix's smoke-size overrides, --cell I
       (an index or a name) runs one cell, --list prints the cells, --report only writes the
-      report, --emit slurm writes runs/<matrix>/matrix.slurm (one array task per cell)
+      report, --emit slurm writes runs/<matrix>/matrix.slurm (one array task per cell),
+      --emit github prints the cells as entries of .github/workflows/ci.yml's job matrix
   setup-minihack [--python <python3>]
-      creates .venv-minihack in the project with the pinned nle, minihack and gymnasium,
+      creates .venv-minihack in the project with the pinned nle, minihack, gymnasium and tensorboard,
       and checks that every real task starts (the bridge then finds it by itself)
   measure-real [--episodes N] [--bolt-trials N] [--resets N] [--groups G] [--out PATH]
       measures on the real game every number of the lite port's parity table (random policy

@@ -1,5 +1,5 @@
 //! `cargo xtask matrix <matrix.toml> [--jobs N] [--out runs] [--set key=value ...] [--smoke]
-//! [--cell I] [--emit slurm] [--list] [--report]`: every cell of an ablation matrix, each
+//! [--cell I] [--emit slurm|github] [--list] [--report]`: every cell of an ablation matrix, each
 //! seed in a process of its own, resuming what the cells' folders hold, then the report.
 
 use std::fmt::Write as _;
@@ -33,6 +33,8 @@ pub struct Options {
     pub cell: Option<String>,
     /// Write the SLURM array script instead of running.
     pub emit_slurm: bool,
+    /// Print the cells as entries of the GitHub Actions workflow's job matrix instead.
+    pub emit_github: bool,
     /// Print the cells instead of running.
     pub list: bool,
     /// Only write the report from what the folders hold.
@@ -52,6 +54,7 @@ impl Options {
             smoke: false,
             cell: None,
             emit_slurm: false,
+            emit_github: false,
             list: false,
             report: false,
         };
@@ -69,12 +72,13 @@ impl Options {
                 "--cell" => o.cell = Some(value("--cell")?),
                 "--emit" => match value("--emit")?.as_str() {
                     "slurm" => o.emit_slurm = true,
-                    other => bail!("--emit {other:?}: the one format is slurm"),
+                    "github" => o.emit_github = true,
+                    other => bail!("--emit {other:?}: the formats are slurm and github"),
                 },
                 "--list" => o.list = true,
                 "--report" => o.report = true,
                 flag if flag.starts_with("--") => bail!(
-                    "unknown option {flag:?} for `matrix` (known: --jobs, --out, --set, --smoke, --cell, --emit slurm, --list, --report)"
+                    "unknown option {flag:?} for `matrix` (known: --jobs, --out, --set, --smoke, --cell, --emit slurm|github, --list, --report)"
                 ),
                 path if file.is_none() => file = Some(PathBuf::from(path)),
                 extra => bail!("unexpected argument {extra:?}: give one matrix file"),
@@ -82,7 +86,7 @@ impl Options {
         }
         o.file =
             file.context("`matrix` needs a matrix file, e.g. configs/matrix/paper-ablations.toml")?;
-        if [o.emit_slurm, o.list, o.report]
+        if [o.emit_slurm, o.emit_github, o.list, o.report]
             .iter()
             .filter(|&&b| b)
             .count()
@@ -90,8 +94,8 @@ impl Options {
         {
             bail!("--emit, --list and --report each do one thing: give one of them");
         }
-        if o.cell.is_some() && (o.emit_slurm || o.report) {
-            bail!("--cell runs one cell; --emit slurm and --report are about every cell");
+        if o.cell.is_some() && (o.emit_slurm || o.emit_github || o.report) {
+            bail!("--cell runs one cell; --emit and --report are about every cell");
         }
         Ok(o)
     }
@@ -239,6 +243,20 @@ pub fn run(args: &[String]) -> Result<()> {
                 cell.name,
                 config.task,
                 cell.sets.join(" ")
+            );
+        }
+        return Ok(());
+    }
+    if o.emit_github {
+        // The workflow names a matrix by its file's stem (its test checks that it is the name).
+        println!(
+            "# the ablations job's strategy.matrix.include entries of {}:",
+            o.file.display()
+        );
+        for cell in &cells {
+            println!(
+                "          - {{ matrix: {}, cell: {} }}",
+                matrix.name, cell.name
             );
         }
         return Ok(());

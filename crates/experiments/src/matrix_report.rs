@@ -1,5 +1,6 @@
-//! A matrix's report: one row per cell (final success ± 95% CI, frames to 0.8, valid
-//! transitions, wall-clock a seed, commit) in `report.md`, and one comparison chart per task.
+//! A matrix's report: one row per cell (final success ± 95% CI and per seed, the lowest of
+//! the last five rounds per seed, frames to 0.8, valid transitions, wall-clock a seed, commit)
+//! in `report.md`, and one comparison chart per task.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -73,31 +74,44 @@ pub fn summarize_matrix(
         .collect()
 }
 
+/// One number per seed's curve, "a / b / c" to two decimals.
+fn per_seed(curves: &[Curve], f: impl Fn(&Curve) -> Option<f64>) -> String {
+    curves
+        .iter()
+        .map(|c| f(c).map_or("-".to_owned(), |x| format!("{x:.2}")))
+        .collect::<Vec<_>>()
+        .join(" / ")
+}
+
 /// The report as Markdown: a row per cell, with a column per axis.
 pub fn matrix_report_markdown(matrix: &Matrix, cells: &[CellSummary]) -> String {
     let axes: Vec<&str> = matrix.axes.iter().map(|a| a.name.as_str()).collect();
     let mut out = format!(
-        "| # | {} | task id | seeds | rounds | final success (mean ± 95% CI) | frames to 0.8 | valid transitions | wall-clock a seed (s) | commit |\n|{}\n",
+        "| # | {} | task id | seeds | rounds | final success (mean ± 95% CI) | per seed | lowest of the last 5, per seed | frames to 0.8 | valid transitions | wall-clock a seed (s) | commit |\n|{}\n",
         axes.join(" | "),
-        "---|".repeat(axes.len() + 9)
+        "---|".repeat(axes.len() + 11)
     );
     for c in cells {
         let values = c.cell.values.join(" | ");
         let _ = match &c.summary {
             None => writeln!(
                 out,
-                "| {} | {values} | `{}` | 0 | not run | - | - | - | - | - |",
+                "| {} | {values} | `{}` | 0 | not run | - | - | - | - | - | - | - |",
                 c.cell.index, c.task
             ),
             Some(s) => writeln!(
                 out,
-                "| {} | {values} | `{}` | {} | {} | {:.3} ± {:.3} | {} | {:.1} | {} | {} |",
+                "| {} | {values} | `{}` | {} | {} | {:.3} ± {:.3} | {} | {} | {} | {:.1} | {} | {} |",
                 c.cell.index,
                 c.task,
                 s.seeds.len(),
                 rounds_cell(s),
                 s.final_success.0,
                 s.final_success.1,
+                per_seed(&c.curves, |c| c.last().map(|p| p.1)),
+                per_seed(&c.curves, |c| {
+                    c.iter().rev().take(5).map(|p| p.1).min_by(f64::total_cmp)
+                }),
                 frames_cell(s.frames_to[0]),
                 s.unique_transitions,
                 c.seconds_per_seed
