@@ -136,8 +136,8 @@ impl Frame {
         s
     }
 
-    /// The 95% band and the mean line of `curves`, in `colour`.
-    fn mean_and_band(&self, curves: &[Curve], colour: &str) -> String {
+    /// The 95% band (at `opacity`) and the mean line of `curves`, in `colour`.
+    fn mean_and_band(&self, curves: &[Curve], colour: &str, opacity: f64) -> String {
         let stats = mean_and_ci(curves);
         let mut s = String::new();
         if !stats.is_empty() {
@@ -146,7 +146,7 @@ impl Frame {
             let band = self.points(upper.chain(lower));
             let _ = writeln!(
                 s,
-                r#"<polygon points="{band}" fill="{colour}" fill-opacity="0.2" stroke="none"/>"#
+                r#"<polygon points="{band}" fill="{colour}" fill-opacity="{opacity}" stroke="none"/>"#
             );
         }
         let mean = self.points(stats.iter().map(|&(x, m, _)| (x, m)));
@@ -163,7 +163,7 @@ pub fn learning_curve_svg(title: &str, seeds: &[u64], curves: &[Curve]) -> Strin
     let frame = Frame::new(curves);
     let colour = PALETTE[0];
     let mut s = frame.open(title);
-    s.push_str(&frame.mean_and_band(curves, colour));
+    s.push_str(&frame.mean_and_band(curves, colour, 0.2));
     for (curve, seed) in curves.iter().zip(seeds) {
         let pts = frame.points(curve.iter().copied());
         let _ = writeln!(
@@ -193,9 +193,22 @@ const PALETTE: [&str; 10] = [
 pub fn comparison_svg(title: &str, series: &[(String, Vec<Curve>)]) -> String {
     let frame = Frame::new(series.iter().flat_map(|(_, curves)| curves));
     let mut s = frame.open(title);
+    // Fainter bands when many overlap.
+    let opacity = if series.len() > 3 { 0.08 } else { 0.2 };
+    for (i, (_, curves)) in series.iter().enumerate() {
+        s.push_str(&frame.mean_and_band(curves, PALETTE[i % PALETTE.len()], opacity));
+    }
+    // The legend, on a white ground over the lines, bottom left.
+    let rows = series.len() as f64;
+    let _ = writeln!(
+        s,
+        r#"<rect x="{}" y="{:.1}" width="300" height="{:.1}" fill="white" fill-opacity="0.85"/>"#,
+        frame.left + 6.0,
+        frame.h - frame.bottom - 24.0 - 16.0 * (rows - 1.0),
+        16.0 * rows + 8.0
+    );
     for (i, (label, curves)) in series.iter().enumerate() {
         let colour = PALETTE[i % PALETTE.len()];
-        s.push_str(&frame.mean_and_band(curves, colour));
         let y = frame.h - frame.bottom - 12.0 - 16.0 * (series.len() - 1 - i) as f64;
         let x = frame.left + 12.0;
         let _ = writeln!(
