@@ -1,6 +1,7 @@
-//! The run folder's TensorBoard event file, read back by TensorBoard's own reader
+//! The run folder's TensorBoard event files, read back by TensorBoard's own reader
 //! (`EventAccumulator`, the loader behind `tensorboard --logdir`): every seed's success curve
-//! is the one `learning_curve.svg` draws, each round once after a resume. TensorBoard is in the
+//! is the one `learning_curve.svg` draws, each round once after a resume, and behaviour
+//! learning's curve is the one `behaviour_learning.csv` holds. TensorBoard is in the
 //! project's Python environment (`cargo xtask setup-minihack`); without it the test says so and
 //! passes, unless `MEAD_REQUIRE_REAL=1` (CI sets it).
 
@@ -9,8 +10,8 @@ use std::process::Command;
 
 use mead_envs::minihack::nle::find_python;
 use mead_experiments::{
-    Existing, ExperimentConfig, METRICS_FILE, RunOptions, TENSORBOARD_FILE, read_curve,
-    read_timing, run_seed,
+    BEHAVIOUR_CURVE_FILE, BEHAVIOUR_EVENTS_FILE, Existing, ExperimentConfig, METRICS_FILE,
+    RunOptions, TENSORBOARD_FILE, read_curve, read_timing, run_seed,
 };
 
 /// Prints every scalar tag of an event folder as JSON: {tag: [[step, value], ...]}.
@@ -51,8 +52,8 @@ fn tensorboard_scalars(dir: &Path) -> Option<serde_json::Value> {
     }
 }
 
-fn out_dir() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mead-tensorboard-{}", std::process::id()));
+fn out_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mead-tensorboard-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
@@ -65,7 +66,7 @@ fn tensorboard_reads_back_the_success_curve_once_per_round_after_a_resume() {
         "agent.total_frames=1200".to_owned(),
     ];
     let config = ExperimentConfig::load(&path, &sets).unwrap();
-    let out = out_dir();
+    let out = out_dir("rounds");
     let mut opts = RunOptions {
         progress: false,
         max_rounds: Some(2),
@@ -105,5 +106,41 @@ fn tensorboard_reads_back_the_success_curve_once_per_round_after_a_resume() {
     ] {
         assert!(scalars.get(tag).is_some(), "{tag} missing: {scalars}");
     }
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn tensorboard_reads_back_the_behaviour_learning_curve() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/smoke-learned.toml");
+    let config = ExperimentConfig::load(&path, &[]).unwrap();
+    let out = out_dir("behaviours");
+    let opts = RunOptions {
+        progress: false,
+        ..RunOptions::new(&out)
+    };
+    run_seed(&config, 0, &opts).unwrap();
+    let dir = config.seed_dir(&out, 0);
+    assert!(dir.join(BEHAVIOUR_EVENTS_FILE).exists());
+    let Some(scalars) = tensorboard_scalars(&dir) else {
+        return;
+    };
+    let csv = std::fs::read_to_string(dir.join(BEHAVIOUR_CURVE_FILE)).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let rate = scalars["behaviours/success_rate"].as_array().unwrap();
+    assert_eq!(rate.len(), rows.len(), "one point per PPO update");
+    for (point, row) in rate.iter().zip(&rows) {
+        // frames, then the rate (the CSV rounds it to 4 decimals).
+        assert_eq!(point[0].as_f64().unwrap(), row[1]);
+        assert!(
+            (point[1].as_f64().unwrap() - row[4]).abs() < 1e-4,
+            "{point} {row:?}"
+        );
+    }
+    // The rounds' file is beside it, read as the same run.
+    assert!(scalars.get("metrics/eval_success").is_some());
     std::fs::remove_dir_all(&out).unwrap();
 }

@@ -12,6 +12,7 @@ use crate::ExperimentError;
 use crate::config::ExperimentConfig;
 use crate::folder::RunFolder;
 use crate::plot::learning_curve_svg;
+use crate::tensorboard::write_event_file;
 
 /// The folder of a run that holds its trained behaviour policy.
 pub const BEHAVIOUR_POLICY_DIR: &str = "behaviour_policy";
@@ -21,7 +22,11 @@ pub const BEHAVIOUR_CURVE_FILE: &str = "behaviour_learning.csv";
 pub const BEHAVIOUR_SVG_FILE: &str = "behaviour_learning.svg";
 /// Attempts and successes per (attribute → new attribute) kind.
 pub const BEHAVIOUR_KINDS_FILE: &str = "behaviour_kinds.csv";
-/// The header of [`BEHAVIOUR_CURVE_FILE`].
+/// The behaviour curve for TensorBoard: every number of each PPO update's row of
+/// `behaviour_learning.csv` as `behaviours/<column>`, at step = behaviour-learning frames.
+pub const BEHAVIOUR_EVENTS_FILE: &str = "events.out.tfevents.behaviours";
+
+/// The header of the behaviour curve's CSV.
 pub const BEHAVIOUR_CURVE_HEADER: &str =
     "update,frames,attempts,successes,success_rate,entropy,value_loss,approx_kl\n";
 
@@ -84,6 +89,25 @@ pub fn learned_behaviours(
             &[seed],
             &[curve],
         ),
+    )?;
+    write_event_file(
+        &folder.dir().join(BEHAVIOUR_EVENTS_FILE),
+        learned.curve.iter().map(|r| {
+            let s = &r.stats;
+            let scalars = [
+                ("attempts", r.attempts as f32),
+                ("successes", r.successes as f32),
+                ("success_rate", r.success_rate() as f32),
+                ("entropy", s.entropy as f32),
+                ("value_loss", s.value_loss as f32),
+                ("approx_kl", s.approx_kl as f32),
+            ];
+            let tagged = scalars
+                .iter()
+                .map(|&(tag, v)| (format!("behaviours/{tag}"), v))
+                .collect();
+            (s.env_steps as i64, tagged)
+        }),
     )?;
     learned.ppo.save(&dir)?;
     // The curve last: with it written, the policy is complete and a resume loads it.

@@ -41,8 +41,8 @@ mod tensorboard;
 mod timing;
 
 pub use behaviours::{
-    BEHAVIOUR_CURVE_FILE, BEHAVIOUR_CURVE_HEADER, BEHAVIOUR_KINDS_FILE, BEHAVIOUR_POLICY_DIR,
-    BEHAVIOUR_SVG_FILE, learned_behaviours,
+    BEHAVIOUR_CURVE_FILE, BEHAVIOUR_CURVE_HEADER, BEHAVIOUR_EVENTS_FILE, BEHAVIOUR_KINDS_FILE,
+    BEHAVIOUR_POLICY_DIR, BEHAVIOUR_SVG_FILE, learned_behaviours,
 };
 pub use config::{DEFAULTS, ExperimentConfig, OutputSection};
 pub use error::ExperimentError;
@@ -61,5 +61,5 @@ pub use report::{Summary, report_markdown, report_table, summarize};
 pub use run::{
     CURVE_FILE, MetricsLine, RunOptions, read_curve, run_experiment, run_seed, write_learning_curve,
 };
-pub use tensorboard::{EventFile, TENSORBOARD_FILE};
+pub use tensorboard::{EventFile, TENSORBOARD_FILE, write_event_file};
 pub use timing::{TimingLine, read_timing};

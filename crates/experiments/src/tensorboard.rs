@@ -7,7 +7,8 @@
 //! step = the round's exploration frames (the x axis of `learning_curve.svg`), with one scalar
 //! per number of its `metrics.jsonl` line (`metrics/<field>`, e.g. `metrics/eval_success`) and
 //! of its `timing.jsonl` line (`timing/<field>`). The file is rebuilt from those two files
-//! whenever a run folder is opened, so a resumed run has each round once.
+//! whenever a run folder is opened, so a resumed run has each round once. Behaviour learning
+//! writes its curve to a file of its own beside it ([`write_event_file`]).
 
 use std::fs::File;
 use std::io::Write;
@@ -160,6 +161,19 @@ impl EventFile {
             .and_then(|()| self.file.flush())
             .map_err(|e| ExperimentError::io(&self.path, e))
     }
+}
+
+/// Writes an event file at `path` (replacing one there) with one event per `(step, scalars)`
+/// of `events`: for curves a run writes whole, such as behaviour learning's.
+pub fn write_event_file(
+    path: &Path,
+    events: impl IntoIterator<Item = (i64, Vec<(String, f32)>)>,
+) -> Result<(), ExperimentError> {
+    let mut bytes = record(&event(now(), 0, Some("brain.Event:2"), &[]));
+    for (step, scalars) in events {
+        bytes.extend(record(&event(now(), step, None, &scalars)));
+    }
+    std::fs::write(path, bytes).map_err(|e| ExperimentError::io(path, e))
 }
 
 /// One round's event: step = its frames, a scalar per number of its two lines.
