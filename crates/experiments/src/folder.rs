@@ -6,6 +6,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::ExperimentError;
+use crate::lock::{FolderLock, LOCK_FILE};
 use crate::provenance::{PROVENANCE_FILE, Provenance};
 use crate::tensorboard::EventFile;
 
@@ -58,6 +59,8 @@ pub struct RunFolder {
     timing: File,
     episodes: File,
     events: EventFile,
+    /// Held while the folder is open: no other process runs this seed meanwhile.
+    _lock: FolderLock,
     /// Metric lines already on disk (a resumed run must reproduce them).
     pub written: Vec<String>,
 }
@@ -110,13 +113,29 @@ impl RunFolder {
 
     /// Opens `dir` for a run with the resolved config `config`, following `existing` when the
     /// folder has a run already. Refuses a folder whose config differs unless restarting.
+    ///
+    /// The folder is locked while open: a second process opening it meanwhile is refused,
+    /// naming the first.
     pub fn open(dir: &Path, config: &str, existing: Existing) -> Result<Self, ExperimentError> {
         let found = Self::inspect(dir)?;
+        let lock = FolderLock::take(dir)?;
         let mut written = Vec::new();
         match (&found, existing) {
             (Found::Fresh, _) => {}
             (_, Existing::Restart) => {
-                fs::remove_dir_all(dir).map_err(|e| io(dir, e))?;
+                // Everything but the lock just taken.
+                for entry in fs::read_dir(dir).map_err(|e| io(dir, e))? {
+                    let path = entry.map_err(|e| io(dir, e))?.path();
+                    if path.file_name().is_some_and(|n| n == LOCK_FILE) {
+                        continue;
+                    }
+                    if path.is_dir() {
+                        fs::remove_dir_all(&path)
+                    } else {
+                        fs::remove_file(&path)
+                    }
+                    .map_err(|e| io(&path, e))?;
+                }
             }
             (Found::Done, _) => {
                 return Err(ExperimentError::Exists(format!(
@@ -188,6 +207,7 @@ impl RunFolder {
             timing: append(TIMING_FILE)?,
             episodes: append(EPISODES_FILE)?,
             events,
+            _lock: lock,
             written,
         })
     }
@@ -279,17 +299,28 @@ mod tests {
         assert!(err.contains("--resume"), "{err}");
         let f = RunFolder::open(&dir, "a = 1\n", Existing::Resume).unwrap();
         assert_eq!(f.written, ["{\"round\":1}"]);
-        let err = RunFolder::open(&dir, "a = 2\n", Existing::Resume)
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("another config"), "{err}");
+        // While it is open, no other opening: not even a restart.
+        for existing in [Existing::Resume, Existing::Restart] {
+            let err = RunFolder::open(&dir, "a = 1\n", existing)
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains("is being run by process"), "{err}");
+        }
+        assert!(dir.join(METRICS_FILE).exists());
         f.finish().unwrap();
+        drop(f);
         let err = RunFolder::open(&dir, "a = 1\n", Existing::Resume)
             .unwrap_err()
             .to_string();
         assert!(err.contains("finished"), "{err}");
-        let f = RunFolder::open(&dir, "a = 1\n", Existing::Restart).unwrap();
+        let mut f = RunFolder::open(&dir, "a = 1\n", Existing::Restart).unwrap();
         assert!(f.written.is_empty());
+        f.append_round("{\"round\":1}", "{}", "").unwrap();
+        drop(f);
+        let err = RunFolder::open(&dir, "a = 2\n", Existing::Resume)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("another config"), "{err}");
         fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -31,6 +31,7 @@ mod config;
 mod error;
 mod folder;
 mod graph;
+mod lock;
 mod matrix;
 mod matrix_report;
 mod plot;
@@ -50,6 +51,7 @@ pub use folder::{
     CONFIG_FILE, DONE_FILE, EPISODES_FILE, EPISODES_HEADER, Existing, Found, GRAPH_FILE,
     GRAPH_SVG_FILE, METRICS_FILE, RunFolder, TIMING_FILE,
 };
+pub use lock::LOCK_FILE;
 pub use matrix::{Axis, AxisValue, Cell, MATRIX_REPORT_FILE, Matrix, SlurmSection};
 pub use matrix_report::{
     CellSummary, matrix_report_markdown, summarize_matrix, write_matrix_report,
