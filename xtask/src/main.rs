@@ -12,8 +12,8 @@
 //! - `setup-minihack [--python P]`: the project's Python environment for the real MiniHack.
 //! - `measure-real [--episodes N] [--bolt-trials N] [--resets N] [--groups G] [--out PATH]`:
 //!   re-measures the real game's numbers of the lite port's parity table into its data file.
-//! - `report <runs/name> ... [--cut] [--markdown]`: final success (mean ± 95% CI), frames to
-//!   0.8 and 0.9, and the commit each experiment ran.
+//! - `report <runs/name> ... [--cut] [--markdown]`: final success (mean ± 95% CI, each
+//!   seed's last round), frames to 0.8 and 0.9, and the commit each experiment ran.
 //! - `bench mead [--run-frames N] [--data-frames N] [--steps N]`: MEAD's costs with the
 //!   paper's settings (optimizer steps/s and GFLOP/s against the same-run GEMM ceiling,
 //!   planner decisions/s, compiled vs burn inference, one 50k-frame run and its shares of
@@ -71,9 +71,10 @@ commands:
   report <runs/name> [<runs/name> ...] [--cut] [--markdown]
       the final success of each experiment across its seeds (mean ± 95% CI), the frames at
       which the mean curve first reaches 0.8 and 0.9, the valid transitions discovered and
-      the commit the seeds ran; an experiment whose seeds did not all finish with the same
-      rounds is refused unless --cut (every curve cut to the shortest seed, marked cut);
-      --markdown prints docs-ready rows
+      the commit the seeds ran (the final success is each seed's last round, whatever the
+      number of rounds it took); an experiment with an unfinished seed is refused unless
+      --cut (every curve cut to the shortest seed, marked cut); --markdown prints docs-ready
+      rows
   bench mead [--run-frames N] [--data-frames N] [--steps N]
       MEAD's costs on Freeze-Wand with the settings of configs/defaults.toml: optimizer
       steps/s, the step's counted GFLOP/s against plain matmuls of its shapes timed in the

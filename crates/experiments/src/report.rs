@@ -21,17 +21,18 @@ pub struct Summary {
     pub done: Vec<bool>,
     /// Per seed: its rounds.
     pub seed_rounds: Vec<usize>,
-    /// Rounds summarised: every seed's, or the shortest seed's when the curves were cut.
+    /// The shortest seed's rounds (every seed's when they are equal; the curves were cut to it
+    /// when [`cut`](Self::cut)).
     pub rounds: usize,
-    /// Whether the curves were cut to the shortest seed (some seed unfinished, or shorter).
+    /// Whether the curves were cut to the shortest seed (some seed unfinished).
     pub cut: bool,
-    /// Exploration frames of the last common round (mean over seeds).
+    /// Exploration frames of the seeds' last rounds (mean over seeds).
     pub frames: f64,
     /// Mean final evaluation success and its 95% half-width.
     pub final_success: (f64, f64),
     /// Exploration frames at which the mean curve first reaches 0.8 and 0.9.
     pub frames_to: [Option<f64>; 2],
-    /// Mean distinct valid transitions discovered by the last common round.
+    /// Mean distinct valid transitions discovered by the seeds' last rounds.
     pub unique_transitions: f64,
     /// The code the seeds ran (short commits, "+dirty" for uncommitted changes), distinct,
     /// in the seeds' order.
@@ -55,9 +56,9 @@ pub(crate) fn read_metrics(dir: &Path) -> Result<Vec<MetricsLine>, ExperimentErr
 
 /// The summary of `runs/<name>` (every sub-folder with metrics is a seed).
 ///
-/// A final success is only final when every seed finished with the same rounds: otherwise
-/// this refuses, naming the seeds, unless `cut` asks for every curve cut to the shortest
-/// seed (the summary then says [`cut`](Summary::cut)).
+/// A final success is only final when every seed finished (each seed's last round, whatever
+/// the number of rounds it took): otherwise this refuses, naming the seeds, unless `cut` asks
+/// for every curve cut to the shortest seed (the summary then says [`cut`](Summary::cut)).
 pub fn summarize(experiment: &Path, cut: bool) -> Result<Summary, ExperimentError> {
     let mut seeds = Vec::new();
     let mut runs = Vec::new();
@@ -97,7 +98,10 @@ pub fn summarize(experiment: &Path, cut: bool) -> Result<Summary, ExperimentErro
     }
     let seed_rounds: Vec<usize> = runs.iter().map(Vec::len).collect();
     let rounds = seed_rounds.iter().copied().min().unwrap_or(0);
-    let whole = done.iter().all(|&d| d) && seed_rounds.iter().all(|&r| r == rounds);
+    // Every seed spent its budget: each one's last round is final, even where the rounds that
+    // took differ (an agent whose rounds end on an update, like PPO's, may end a round sooner
+    // or later).
+    let whole = done.iter().all(|&d| d);
     if !whole && !cut {
         let seeds_said: Vec<String> = seeds
             .iter()
@@ -110,26 +114,35 @@ pub fn summarize(experiment: &Path, cut: bool) -> Result<Summary, ExperimentErro
         return Err(ExperimentError::Results {
             path: experiment.to_owned(),
             message: format!(
-                "the seeds did not all finish with the same rounds ({}), so there is no final success; pass --cut to summarise every seed's first {rounds} rounds",
+                "the seeds did not all finish ({}), so there is no final success; pass --cut to summarise every seed's first {rounds} rounds",
                 seeds_said.join("; ")
             ),
         });
     }
+    // Whole: every seed's every round; cut: every seed's first `rounds`.
+    let kept = |r: &Vec<MetricsLine>| if whole { r.len() } else { rounds };
     let curves: Vec<Vec<(f64, f64)>> = runs
         .iter()
         .map(|r| {
             r.iter()
-                .take(rounds)
+                .take(kept(r))
                 .map(|m| (m.frames as f64, m.eval_success))
                 .collect()
         })
         .collect();
     let stats = mean_and_ci(&curves);
-    let last = stats.last().copied().unwrap_or((0.0, 0.0, 0.0));
+    let lasts: Vec<Vec<(f64, f64)>> = curves
+        .iter()
+        .filter_map(|c| c.last().map(|&p| vec![p]))
+        .collect();
+    let last = mean_and_ci(&lasts)
+        .first()
+        .copied()
+        .unwrap_or((0.0, 0.0, 0.0));
     let frames_to = [0.8, 0.9].map(|level| stats.iter().find(|s| s.1 >= level).map(|s| s.0));
     let unique = runs
         .iter()
-        .filter_map(|r| r.get(rounds.saturating_sub(1)))
+        .filter_map(|r| r.get(kept(r).saturating_sub(1)))
         .map(|m| m.unique_transitions as f64)
         .sum::<f64>()
         / runs.len() as f64;
@@ -202,10 +215,16 @@ pub fn report_markdown(summaries: &[Summary]) -> String {
     out
 }
 
-/// The rounds, or "N cut" with the unfinished seeds counted.
+/// The rounds ("17–18" where the finished seeds took different numbers), or "N cut" with
+/// the unfinished seeds counted.
 pub(crate) fn rounds_cell(s: &Summary) -> String {
     if !s.cut {
-        return s.rounds.to_string();
+        let most = s.seed_rounds.iter().copied().max().unwrap_or(s.rounds);
+        return if most == s.rounds {
+            s.rounds.to_string()
+        } else {
+            format!("{}–{most}", s.rounds)
+        };
     }
     let unfinished = s.done.iter().filter(|d| !**d).count();
     format!("{} cut ({unfinished} unfinished)", s.rounds)
@@ -258,6 +277,17 @@ mod tests {
         std::fs::write(root.join("1").join(DONE_FILE), "").unwrap();
         let s = summarize(&root, false).unwrap();
         assert!(!s.cut && s.rounds == 2 && s.final_success.0 == 1.0, "{s:?}");
+        // Both finished, after different numbers of rounds: each seed's last round is final.
+        std::fs::write(
+            root.join("1").join(METRICS_FILE),
+            line(1, 0.0) + &line(2, 0.0) + &line(3, 0.5),
+        )
+        .unwrap();
+        let s = summarize(&root, false).unwrap();
+        assert!(!s.cut && s.seed_rounds == [2, 3], "{s:?}");
+        assert_eq!(s.final_success.0, 0.75);
+        assert_eq!(s.frames, 250.0);
+        assert!(report_table(std::slice::from_ref(&s)).contains("2–3"));
         std::fs::remove_dir_all(&root).unwrap();
     }
 }
