@@ -78,29 +78,34 @@ pub enum PlannerKind {
     Greedy,
 }
 
-/// Every planner's name in `[agent] planner`, with one line on it.
-pub const PLANNERS: &[(&str, &str)] = &[
-    ("dijkstra", "Dijkstra on -log f, the paper's"),
-    ("greedy", "NCS's greedy one-step planner"),
+/// Every planner: its name in `[agent] planner`, the planner, and one line on it.
+pub const PLANNERS: &[(&str, PlannerKind, &str)] = &[
+    (
+        "dijkstra",
+        PlannerKind::Dijkstra,
+        "Dijkstra on -log f, the paper's",
+    ),
+    (
+        "greedy",
+        PlannerKind::Greedy,
+        "NCS's greedy one-step planner",
+    ),
 ];
 
 impl PlannerKind {
     /// The planner called `name`; the error (key `planner`) lists the known ones.
     pub fn parse(name: &str) -> Result<Self, ConfigError> {
-        match name {
-            "dijkstra" => Ok(Self::Dijkstra),
-            "greedy" => Ok(Self::Greedy),
-            _ => {
-                let known: Vec<String> = PLANNERS
-                    .iter()
-                    .map(|(n, about)| format!("{n:?} ({about})"))
-                    .collect();
-                Err(ConfigError::new(
-                    "planner",
-                    format!("{name:?} is not a planner; known: {}", known.join(", ")),
-                ))
-            }
+        if let Some(&(_, kind, _)) = PLANNERS.iter().find(|(n, _, _)| *n == name) {
+            return Ok(kind);
         }
+        let known: Vec<String> = PLANNERS
+            .iter()
+            .map(|(n, _, about)| format!("{n:?} ({about})"))
+            .collect();
+        Err(ConfigError::new(
+            "planner",
+            format!("{name:?} is not a planner; known: {}", known.join(", ")),
+        ))
     }
 }
 

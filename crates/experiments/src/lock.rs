@@ -23,16 +23,6 @@ fn host() -> String {
         .unwrap_or_else(|_| "unknown".to_owned())
 }
 
-/// Whether the lock `text` ("<host> <pid>") names a process that has died on this host
-/// (known only where `/proc` lists the processes).
-fn stale(text: &str) -> bool {
-    let mut words = text.split_whitespace();
-    let (Some(h), Some(pid)) = (words.next(), words.next()) else {
-        return false;
-    };
-    h == host() && Path::new("/proc/self").exists() && !alive(pid)
-}
-
 /// Whether process `pid` runs here: listed in `/proc` and not a zombie (killed, not yet
 /// reaped).
 fn alive(pid: &str) -> bool {
@@ -57,7 +47,8 @@ impl FolderLock {
     pub(crate) fn take(dir: &Path) -> Result<Self, ExperimentError> {
         fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
         let path = dir.join(LOCK_FILE);
-        let me = format!("{} {}\n", host(), std::process::id());
+        let here = host();
+        let me = format!("{here} {}\n", std::process::id());
         for _ in 0..2 {
             match fs::OpenOptions::new()
                 .write(true)
@@ -70,10 +61,13 @@ impl FolderLock {
                     return Ok(Self { path });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    // "<host> <pid>": stale only when that process has died on this host
+                    // (known only where `/proc` lists the processes).
                     let holder = fs::read_to_string(&path).unwrap_or_default();
-                    if !stale(&holder) {
-                        let mut words = holder.split_whitespace();
-                        let (h, pid) = (words.next().unwrap_or("?"), words.next().unwrap_or("?"));
+                    let mut words = holder.split_whitespace();
+                    let (h, pid) = (words.next().unwrap_or("?"), words.next().unwrap_or("?"));
+                    let stale = h == here && Path::new("/proc/self").exists() && !alive(pid);
+                    if !stale {
                         return Err(ExperimentError::Exists(format!(
                             "{} is being run by process {pid} on {h} (its {LOCK_FILE} file says so); wait for it, or delete {} if no such run is going on",
                             dir.display(),

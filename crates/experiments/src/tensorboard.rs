@@ -10,10 +10,12 @@
 //! whenever a run folder is opened, so a resumed run has each round once. Behaviour learning
 //! writes its curve to a file of its own beside it ([`write_event_file`]).
 
-use std::fs::File;
+use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
+
+use serde_json::Value;
 
 use crate::ExperimentError;
 
@@ -113,15 +115,24 @@ fn now() -> f64 {
         .map_or(0.0, |d| d.as_secs_f64())
 }
 
-/// The numbers of a JSON object line as `<prefix>/<key>` scalars (other values skipped).
-fn scalars_of(line: &str, prefix: &str, out: &mut Vec<(String, f32)>) {
-    if let Ok(serde_json::Value::Object(map)) = serde_json::from_str(line) {
+/// The numbers of a JSON object as `<prefix>/<key>` scalars (other values skipped).
+fn scalars_of(object: &Value, prefix: &str, out: &mut Vec<(String, f32)>) {
+    if let Value::Object(map) = object {
         for (key, value) in map {
             if let Some(x) = value.as_f64() {
                 out.push((format!("{prefix}/{key}"), x as f32));
             }
         }
     }
+}
+
+/// The whole file: the version record, then one record per `(step, scalars)` of `events`.
+fn file_bytes(events: impl IntoIterator<Item = (i64, Vec<(String, f32)>)>) -> Vec<u8> {
+    let mut bytes = record(&event(now(), 0, Some("brain.Event:2"), &[]));
+    for (step, scalars) in events {
+        bytes.extend(record(&event(now(), step, None, &scalars)));
+    }
+    bytes
 }
 
 /// A run folder's event file, open for appending rounds.
@@ -140,19 +151,22 @@ impl EventFile {
         timing: &[String],
     ) -> Result<Self, ExperimentError> {
         let path = dir.join(TENSORBOARD_FILE);
-        let file = File::create(&path).map_err(|e| ExperimentError::io(&path, e))?;
-        let mut events = Self { path, file };
-        let mut bytes = record(&event(now(), 0, Some("brain.Event:2"), &[]));
-        for (i, line) in metrics.iter().enumerate() {
-            bytes.extend(round_record(line, timing.get(i).map(String::as_str)));
-        }
-        events.write(&bytes)?;
-        Ok(events)
+        let rounds = metrics
+            .iter()
+            .enumerate()
+            .map(|(i, line)| round_event(line, timing.get(i).map(String::as_str)));
+        write_event_file(&path, rounds)?;
+        let file = OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| ExperimentError::io(&path, e))?;
+        Ok(Self { path, file })
     }
 
     /// Appends one round from its `metrics.jsonl` and `timing.jsonl` lines.
     pub fn append_round(&mut self, metrics: &str, timing: &str) -> Result<(), ExperimentError> {
-        self.write(&round_record(metrics, Some(timing)))
+        let (step, scalars) = round_event(metrics, Some(timing));
+        self.write(&record(&event(now(), step, None, &scalars)))
     }
 
     fn write(&mut self, bytes: &[u8]) -> Result<(), ExperimentError> {
@@ -169,25 +183,21 @@ pub fn write_event_file(
     path: &Path,
     events: impl IntoIterator<Item = (i64, Vec<(String, f32)>)>,
 ) -> Result<(), ExperimentError> {
-    let mut bytes = record(&event(now(), 0, Some("brain.Event:2"), &[]));
-    for (step, scalars) in events {
-        bytes.extend(record(&event(now(), step, None, &scalars)));
-    }
-    std::fs::write(path, bytes).map_err(|e| ExperimentError::io(path, e))
+    std::fs::write(path, file_bytes(events)).map_err(|e| ExperimentError::io(path, e))
 }
 
-/// One round's event: step = its frames, a scalar per number of its two lines.
-fn round_record(metrics: &str, timing: Option<&str>) -> Vec<u8> {
+/// One round's event: step = its frames, a scalar per number of its two lines (each parsed
+/// once).
+fn round_event(metrics: &str, timing: Option<&str>) -> (i64, Vec<(String, f32)>) {
+    let metrics: Value = serde_json::from_str(metrics).unwrap_or_default();
+    let step = metrics.get("frames").and_then(Value::as_i64).unwrap_or(0);
     let mut scalars = Vec::new();
-    scalars_of(metrics, "metrics", &mut scalars);
+    scalars_of(&metrics, "metrics", &mut scalars);
     if let Some(timing) = timing {
-        scalars_of(timing, "timing", &mut scalars);
+        let timing: Value = serde_json::from_str(timing).unwrap_or_default();
+        scalars_of(&timing, "timing", &mut scalars);
     }
-    let step = serde_json::from_str::<serde_json::Value>(metrics)
-        .ok()
-        .and_then(|v| v.get("frames").and_then(serde_json::Value::as_i64))
-        .unwrap_or(0);
-    record(&event(now(), step, None, &scalars))
+    (step, scalars)
 }
 
 #[cfg(test)]
@@ -220,7 +230,8 @@ mod tests {
         );
         let mut scalars = Vec::new();
         scalars_of(
-            r#"{"round":2,"frames":300,"eval_success":0.5,"name":"x"}"#,
+            &serde_json::from_str(r#"{"round":2,"frames":300,"eval_success":0.5,"name":"x"}"#)
+                .unwrap(),
             "metrics",
             &mut scalars,
         );

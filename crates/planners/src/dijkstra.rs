@@ -140,11 +140,10 @@ pub fn plan_to_goal(
         let state = nodes[at].state.clone();
         let behaviours = candidates.candidates(&state);
         model.success_probs(&state, &behaviours, &mut probs);
-        // The comparisons are false for NaN, so NaN is pruned; p = 0 would weigh +∞.
         let kept = behaviours
             .iter()
             .zip(&probs)
-            .filter(|&(_, &prob)| prob >= config.min_prob && prob > 0.0);
+            .filter(|&(_, &prob)| is_edge(prob, config.min_prob));
         for (behaviour, &prob) in kept {
             let Some(next) = state.apply(behaviour) else {
                 continue;
@@ -181,6 +180,12 @@ pub fn plan_to_goal(
         }
     }
     None
+}
+
+/// Whether a behaviour of probability `prob` is an edge under the cut-off `min_prob`: the
+/// comparisons are false for NaN, so NaN is pruned, and so is 0 (it would weigh +∞).
+pub(crate) fn is_edge(prob: f64, min_prob: f64) -> bool {
+    prob >= min_prob && prob > 0.0
 }
 
 /// One discovered state of the search.

@@ -3,6 +3,7 @@
 
 use mead_abstraction::{AbstractState, Goal, SuccessModel};
 
+use crate::dijkstra::is_edge;
 use crate::{Candidates, Plan};
 
 /// How much of `goal` `state` satisfies, in [0, 1]: for `All`, the share of its sub-goals
@@ -40,7 +41,7 @@ pub fn greedy_to_goal(
     model.success_probs(start, &behaviours, &mut probs);
     let mut best: Option<(f64, f64, usize, AbstractState)> = None;
     for (i, (b, &p)) in behaviours.iter().zip(&probs).enumerate() {
-        if !(p >= min_prob && p > 0.0) {
+        if !is_edge(p, min_prob) {
             continue;
         }
         let Some(next) = start.apply(b) else {

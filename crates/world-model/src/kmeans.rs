@@ -123,8 +123,8 @@ pub fn kmeans(
         centroids.push(points[pick].clone());
     }
     let mut assign: Vec<usize> = points.iter().map(|p| nearest(p, &centroids).0).collect();
+    let dim = points[0].len();
     for _ in 0..iterations {
-        let dim = points[0].len();
         let mut sums = vec![vec![0.0; dim]; centroids.len()];
         let mut mass = vec![0.0; centroids.len()];
         for ((p, w), &c) in points.iter().zip(weights).zip(&assign) {
