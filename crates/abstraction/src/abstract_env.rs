@@ -1,8 +1,8 @@
 //! [`AbstractEnv`]: the object-safe face of an Ab-MDP, which agents and experiments see
 //! whatever environment family, object map and behaviours are behind it.
 
-use crate::ObjectMap;
 use crate::{AbMdp, AbMdpError, AbstractState, AbstractStep, Behaviour, Behaviours, Env, Identity};
+use crate::{AbstractExpert, ObjectMap};
 
 /// An Ab-MDP seen from above: abstract states in, behaviours out.
 ///
@@ -40,6 +40,11 @@ pub trait AbstractEnv {
 
     /// Whether the current low-level episode is over.
     fn is_done(&self) -> bool;
+
+    /// The behaviour set's scripted abstract expert, where it has one.
+    fn expert(&self) -> Option<AbstractExpert> {
+        None
+    }
 }
 
 impl<E, M, B> AbstractEnv for AbMdp<E, M, B>
@@ -79,6 +84,10 @@ where
     fn is_done(&self) -> bool {
         AbMdp::is_done(self)
     }
+
+    fn expert(&self) -> Option<AbstractExpert> {
+        self.behaviours().expert()
+    }
 }
 
 /// A boxed abstract environment is one (`Box<dyn AbstractEnv>`, what a registry hands out).
@@ -117,5 +126,9 @@ impl<T: AbstractEnv + ?Sized> AbstractEnv for Box<T> {
 
     fn is_done(&self) -> bool {
         (**self).is_done()
+    }
+
+    fn expert(&self) -> Option<AbstractExpert> {
+        (**self).expert()
     }
 }

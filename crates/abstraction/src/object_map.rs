@@ -49,7 +49,17 @@ pub trait Behaviours<O> {
     ) -> bool {
         behaviour.succeeded(before, after)
     }
+
+    /// The family's scripted expert over abstract states, where it has one (`None` by
+    /// default): what a data-collecting agent asks instead of exploring.
+    fn expert(&self) -> Option<AbstractExpert> {
+        None
+    }
 }
+
+/// A scripted expert over abstract states: the behaviour it would execute from `state`, or
+/// `None` when it has nothing to do there.
+pub type AbstractExpert = fn(&AbstractState) -> Option<Behaviour>;
 
 /// A boxed behaviour set is one, so a tool can pick scripted or learned behaviours at run time
 /// (`Box<dyn Behaviours<O>>`); every method, the defaults included, goes to the boxed set.
@@ -73,5 +83,9 @@ impl<O, B: Behaviours<O> + ?Sized> Behaviours<O> for Box<B> {
         after: &AbstractState,
     ) -> bool {
         (**self).succeeded(behaviour, before, after)
+    }
+
+    fn expert(&self) -> Option<AbstractExpert> {
+        (**self).expert()
     }
 }

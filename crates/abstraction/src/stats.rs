@@ -34,6 +34,11 @@ pub struct Entry {
     pub behaviour: Behaviour,
     /// Its counts.
     pub counts: Counts,
+    /// The next states X′ seen from (X, b), with how often each, in first-seen order (only
+    /// the transitions recorded with [`TransitionStats::record_next`]): the data of a
+    /// generative model.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outcomes: Vec<(AbstractState, u64)>,
 }
 
 /// Success / total counts per (X, b), the data that the world models are fitted to.
@@ -53,8 +58,29 @@ impl TransitionStats {
         Self::default()
     }
 
-    /// Records one transition from `state` under `behaviour`.
+    /// Records one transition from `state` under `behaviour`, its next state unknown.
     pub fn record(&mut self, state: &AbstractState, behaviour: &Behaviour, success: bool) {
+        self.record_with(state, behaviour, None, success);
+    }
+
+    /// Records one transition (X, b, X′) with its next state.
+    pub fn record_next(
+        &mut self,
+        state: &AbstractState,
+        behaviour: &Behaviour,
+        next: &AbstractState,
+        success: bool,
+    ) {
+        self.record_with(state, behaviour, Some(next), success);
+    }
+
+    fn record_with(
+        &mut self,
+        state: &AbstractState,
+        behaviour: &Behaviour,
+        next: Option<&AbstractState>,
+        success: bool,
+    ) {
         let key = (state.clone(), *behaviour);
         let at = match self.index.get(&key) {
             Some(&at) => at,
@@ -63,14 +89,21 @@ impl TransitionStats {
                     state: key.0.clone(),
                     behaviour: key.1,
                     counts: Counts::default(),
+                    outcomes: Vec::new(),
                 });
                 self.index.insert(key, self.entries.len() - 1);
                 self.entries.len() - 1
             }
         };
-        let counts = &mut self.entries[at].counts;
-        counts.total += 1;
-        counts.successes += u64::from(success);
+        let entry = &mut self.entries[at];
+        entry.counts.total += 1;
+        entry.counts.successes += u64::from(success);
+        if let Some(next) = next {
+            match entry.outcomes.iter_mut().find(|(x, _)| x == next) {
+                Some((_, n)) => *n += 1,
+                None => entry.outcomes.push((next.clone(), 1)),
+            }
+        }
         self.transitions += 1;
     }
 
@@ -78,18 +111,55 @@ impl TransitionStats {
     /// left with no transition is removed; the others keep their first-seen order. Returns
     /// false, changing nothing, when no such transition was recorded.
     pub fn forget(&mut self, state: &AbstractState, behaviour: &Behaviour, success: bool) -> bool {
+        self.forget_with(state, behaviour, None, success)
+    }
+
+    /// As [`forget`](Self::forget), for a transition recorded with
+    /// [`record_next`](Self::record_next): its next state's count goes too.
+    pub fn forget_next(
+        &mut self,
+        state: &AbstractState,
+        behaviour: &Behaviour,
+        next: &AbstractState,
+        success: bool,
+    ) -> bool {
+        self.forget_with(state, behaviour, Some(next), success)
+    }
+
+    fn forget_with(
+        &mut self,
+        state: &AbstractState,
+        behaviour: &Behaviour,
+        next: Option<&AbstractState>,
+        success: bool,
+    ) -> bool {
         let key = (state.clone(), *behaviour);
         let Some(&at) = self.index.get(&key) else {
             return false;
         };
-        let counts = &mut self.entries[at].counts;
+        let entry = &mut self.entries[at];
+        let outcome = match next {
+            Some(next) => match entry.outcomes.iter().position(|(x, _)| x == next) {
+                Some(i) => Some(i),
+                None => return false,
+            },
+            None => None,
+        };
+        let counts = &mut entry.counts;
         if counts.total == 0 || (success && counts.successes == 0) {
             return false;
         }
         counts.total -= 1;
         counts.successes -= u64::from(success);
+        if let Some(i) = outcome {
+            entry.outcomes[i].1 -= 1;
+            if entry.outcomes[i].1 == 0 {
+                entry.outcomes.remove(i);
+            }
+        }
+        let emptied = entry.counts.total == 0;
         self.transitions -= 1;
-        if counts.total == 0 {
+        if emptied {
             self.entries.remove(at);
             self.index.remove(&key);
             for slot in self.index.values_mut() {
@@ -194,6 +264,30 @@ mod tests {
         assert_eq!(stats.counts(&y, &c).total, 1);
         assert_eq!(stats.transitions(), 1);
         assert!(!stats.forget(&x, &b, true));
+    }
+
+    #[test]
+    fn next_states_are_counted_and_taken_back_with_their_transition() {
+        let mut stats = TransitionStats::new();
+        let (x, b) = pair(1);
+        let (y, _) = pair(2);
+        let after = x.apply(&b).unwrap();
+        stats.record_next(&x, &b, &after, true);
+        stats.record_next(&x, &b, &x, false);
+        stats.record_next(&x, &b, &after, true);
+        stats.record(&x, &b, false);
+        assert_eq!(
+            stats.entries()[0].outcomes,
+            vec![(after.clone(), 2), (x.clone(), 1)]
+        );
+        assert_eq!(stats.counts(&x, &b).total, 4);
+        assert!(
+            !stats.forget_next(&x, &b, &y, false),
+            "y was never a next state"
+        );
+        assert!(stats.forget_next(&x, &b, &x, false));
+        assert_eq!(stats.entries()[0].outcomes, vec![(after, 2)]);
+        assert_eq!(stats.transitions(), 3);
     }
 
     #[test]

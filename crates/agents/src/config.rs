@@ -1,6 +1,6 @@
 //! [`AgentsConfig`]: every agent's settings, each section owned by the crate whose type it is
 //! and checked by that type's own `validate` — the `[agent]`, `[mcts]`, `[dijkstra]`,
-//! `[model]`, `[count]`, `[kmeans]` and `[ppo]` sections of an experiment file.
+//! `[model]`, `[count]`, `[kmeans]`, `[ppo]` and `[expert]` sections of an experiment file.
 
 use mead_abstraction::ConfigError;
 use mead_abstraction::config::{check_count, check_number};
@@ -8,7 +8,10 @@ use mead_planners::{DijkstraConfig, MctsConfig};
 use mead_world_model::AttentionConfig;
 use serde::{Deserialize, Serialize};
 
-use crate::{CountConfig, KMeansConfig, PlannerKind, PpoBaselineConfig, agent_kind, learner_kind};
+use crate::{
+    CountConfig, ExpertConfig, KMeansConfig, PlannerKind, PpoBaselineConfig, agent_kind,
+    learner_kind,
+};
 
 /// `[agent]`: which agent runs, its schedule, and what every kind shares.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -91,6 +94,8 @@ pub struct AgentsConfig {
     pub kmeans: KMeansConfig,
     /// The PPO baseline (`agent.kind = "ppo"`).
     pub ppo: PpoBaselineConfig,
+    /// The data-collecting expert (`agent.kind = "expert_data"`).
+    pub expert: ExpertConfig,
 }
 
 impl AgentsConfig {
@@ -104,6 +109,7 @@ impl AgentsConfig {
         self.count.validate().map_err(|e| e.within("count"))?;
         self.kmeans.validate().map_err(|e| e.within("kmeans"))?;
         self.ppo.validate().map_err(|e| e.within("ppo"))?;
+        self.expert.validate().map_err(|e| e.within("expert"))?;
         (agent_kind(&self.agent.kind)?.check)(self)
     }
 }

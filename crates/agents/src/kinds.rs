@@ -37,6 +37,7 @@ pub const AGENT_KINDS: &[AgentKind] = &[
     crate::mead::MEAD,
     crate::random_explore::RANDOM_EXPLORE,
     crate::ppo_baseline::PPO,
+    crate::expert_data::EXPERT_DATA,
 ];
 
 /// The kind called `name`; the error (key `kind`) lists the known ones.

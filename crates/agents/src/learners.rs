@@ -1,5 +1,6 @@
 //! The learners: the paper's discriminative attention model (MEAD), the non-parametric count
-//! model it is compared with, and (in its own file) NCS's k-means model.
+//! model it is compared with, and (in their own files) the generative model and NCS's k-means
+//! model.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -10,6 +11,7 @@ use mead_abstraction::{AbstractState, ConfigError, Identity, SuccessModel, Trans
 use mead_world_model::{AttentionConfig, AttentionModel, CompiledModel, NonParametric};
 use serde::{Deserialize, Serialize};
 
+use crate::generative_learner::GenerativeLearner;
 use crate::kmeans_learner::KMeansLearner;
 use crate::learner::{FitSummary, Learner, accuracy};
 use crate::{AgentError, AgentsConfig};
@@ -43,6 +45,14 @@ pub const LEARNERS: &[LearnerKind] = &[
         name: "count",
         about: "the non-parametric count model, `[count]`",
         build: |config, _, _| Ok(Box::new(CountLearner::from_config(&config.count))),
+    },
+    LearnerKind {
+        name: "generative",
+        about: "the paper's generative comparison, Pr(X' | X, b) with the attention encoder, `[model]`",
+        build: |config, num_attributes, seed| {
+            let learner = GenerativeLearner::new(config.model.clone(), num_attributes, seed)?;
+            Ok(Box::new(learner))
+        },
     },
     LearnerKind {
         name: "kmeans",

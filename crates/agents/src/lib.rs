@@ -46,7 +46,9 @@
 
 mod config;
 mod error;
+mod expert_data;
 mod explorer;
+mod generative_learner;
 mod kinds;
 mod kmeans_learner;
 mod learner;
@@ -59,7 +61,9 @@ mod rounds;
 
 pub use config::{AgentSection, AgentsConfig};
 pub use error::AgentError;
+pub use expert_data::ExpertConfig;
 pub use explorer::{Explorer, ExplorerKind};
+pub use generative_learner::GenerativeLearner;
 pub use kinds::{AGENT_KINDS, AgentKind, BuildFn, agent_kind, build_agent};
 pub use kmeans_learner::{KMeansConfig, KMeansLearner};
 pub use learner::{FitSummary, Learner, accuracy};

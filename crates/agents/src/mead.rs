@@ -467,14 +467,17 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
         let explore = &self.explore;
         self.learner.prepare(&state, &|id| explore.describe(id));
         let candidates = |x: &AbstractState| explore.candidates_of(x);
-        let Some(b) = self
-            .explorer
-            .choose(self.learner.model(), &candidates, &self.stats, &state)
-        else {
+        let Some(b) = self.explorer.choose(
+            self.learner.model(),
+            &candidates,
+            &self.stats,
+            &state,
+            explore.expert(),
+        ) else {
             return Err(AgentError::NoCandidates(state.to_string()));
         };
         let out = self.explore.step(&b)?;
-        self.stats.record(&state, &b, out.success);
+        self.stats.record_next(&state, &b, &out.next, out.success);
         if out.success {
             // Each item change of the behaviour (keeps of a two-item one are no change).
             for c in b.changes().filter(|c| !c.is_keep()) {
@@ -486,7 +489,7 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
         }
         self.explore_log
             .transitions
-            .push((state, b, out.success, out.frames));
+            .push((state, b, out.next.clone(), out.success, out.frames));
         self.frames += u64::from(out.frames);
         if out.done() {
             self.explore_live = false;
@@ -497,8 +500,8 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
     /// Takes back everything the live exploration episode added.
     fn discard_explore_episode(&mut self) {
         let log = std::mem::take(&mut self.explore_log);
-        for (state, b, success, frames) in &log.transitions {
-            self.stats.forget(state, b, *success);
+        for (state, b, next, success, frames) in &log.transitions {
+            self.stats.forget_next(state, b, next, *success);
             self.frames -= u64::from(*frames);
         }
         for triple in &log.discovered {
@@ -653,8 +656,8 @@ impl<A: AbstractEnv, L: Learner> RoundAgent for MeadAgent<A, L> {
 /// What the live exploration episode added to the agent's data.
 #[derive(Debug, Default)]
 struct ExploreLog {
-    /// (X, b, success, frames) of every abstract step.
-    transitions: Vec<(AbstractState, Behaviour, bool, u32)>,
+    /// (X, b, X′, success, frames) of every abstract step.
+    transitions: Vec<(AbstractState, Behaviour, AbstractState, bool, u32)>,
     /// Valid transitions this episode discovered first.
     discovered: Vec<(Identity, Attribute, Attribute)>,
 }

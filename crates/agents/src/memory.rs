@@ -11,7 +11,7 @@
 
 use std::collections::HashMap;
 
-use mead_abstraction::{AbstractState, Behaviour, SuccessModel};
+use mead_abstraction::{AbstractState, Behaviour, Outcome, SuccessModel};
 
 /// Outcomes of (X, b) in one episode: (successes, tries) per behaviour, per state.
 #[derive(Clone, Debug, Default)]
@@ -64,6 +64,38 @@ impl SuccessModel for Corrected<'_> {
             for (b, f) in behaviours.iter().zip(out.iter_mut()) {
                 if let Some(&(_, s, n)) = list.iter().find(|(x, _, _)| x == b) {
                     *f = (*f * self.weight + f64::from(s)) / (self.weight + f64::from(n));
+                }
+            }
+        }
+    }
+
+    /// The base model's outcomes, where an outcome is b's success Δ(X, b) its probability
+    /// rescaled by the correction of f (for a discriminative model, exactly the corrected f).
+    fn outcomes(
+        &self,
+        state: &AbstractState,
+        behaviours: &[Behaviour],
+        min_prob: f64,
+        out: &mut Vec<Option<Outcome>>,
+    ) {
+        if self.weight <= 0.0 || !self.memory.tries.contains_key(state) {
+            return self.base.outcomes(state, behaviours, min_prob, out);
+        }
+        let (mut base, mut corrected) = (Vec::new(), Vec::new());
+        self.base.success_probs(state, behaviours, &mut base);
+        self.success_probs(state, behaviours, &mut corrected);
+        self.base.outcomes(state, behaviours, 0.0, out);
+        let each = behaviours
+            .iter()
+            .zip(out.iter_mut())
+            .zip(base.iter().zip(&corrected));
+        for ((b, outcome), (&f, &g)) in each {
+            if let Some(o) = outcome {
+                if f != g && state.apply(b).as_ref() == Some(&o.next) {
+                    o.prob = if o.prob == f { g } else { o.prob * g / f };
+                }
+                if !Outcome::is_edge(o.prob, min_prob) {
+                    *outcome = None;
                 }
             }
         }

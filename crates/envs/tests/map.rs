@@ -115,3 +115,43 @@ fn a_thrown_flint_stone_becomes_a_new_item_in_the_world() {
     }
     assert!(tried > 30);
 }
+
+/// The abstract expert of the skill tasks (walk onto the object, pick it up, use it) does as
+/// well through the Ab-MDP as the scripted low-level experts do (their rates are in
+/// `docs/minihack-game.md`, "Experts"); the Sandbox and LevitateFreeze have none.
+#[test]
+fn the_abstract_expert_solves_the_skill_tasks_through_the_ab_mdp() {
+    use mead_abstraction::AbstractEnv;
+    for (id, floor) in [
+        ("minihack/freeze-horn", 0.8),
+        ("minihack/freeze-wand", 0.8),
+        // An object under the start square is unknown until the hero steps off it, and the
+        // expert has nothing to do (the data collector then takes a random behaviour).
+        ("minihack/levitate-potion", 0.9),
+        ("minihack/levitate-boots", 0.9),
+    ] {
+        let task = mead_envs::lookup(id).unwrap();
+        let mut env = task.build(&mead_envs::TaskOptions::new(3, 8)).unwrap();
+        let expert = env.expert().expect("a skill task has an abstract expert");
+        let episodes = 200;
+        let mut solved = 0;
+        for seed in 0..episodes {
+            let mut state = env.reset(seed).unwrap().clone();
+            while let Some(b) = expert(&state) {
+                let out = env.step(&b).unwrap();
+                if out.done() {
+                    solved += usize::from(out.reward > 0.5);
+                    break;
+                }
+                state = out.next;
+            }
+        }
+        let rate = solved as f64 / episodes as f64;
+        assert!(rate >= floor, "{id}: the abstract expert solved {rate}");
+    }
+    for id in ["minihack/sandbox", "minihack/levitate-freeze"] {
+        let task = mead_envs::lookup(id).unwrap();
+        let env = task.build(&mead_envs::TaskOptions::new(3, 8)).unwrap();
+        assert!(env.expert().is_none(), "{id}");
+    }
+}

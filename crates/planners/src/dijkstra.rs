@@ -3,7 +3,7 @@
 use std::cmp::{Ordering, Reverse};
 use std::collections::HashMap;
 
-use mead_abstraction::{AbstractState, Behaviour, Goal, SuccessModel};
+use mead_abstraction::{AbstractState, Behaviour, Goal, Outcome, SuccessModel};
 use priority_queue::PriorityQueue;
 
 use crate::Candidates;
@@ -61,9 +61,11 @@ impl DijkstraConfig {
 pub struct Plan {
     /// b_0 … b_{n−1}; empty when the start already satisfies the goal.
     pub behaviours: Vec<Behaviour>,
-    /// X_0 (the start) … X_n (a goal state), with X_{i+1} = Δ(X_i, b_i): n + 1 states.
+    /// X_0 (the start) … X_n (a goal state), with X_{i+1} the model's outcome of b_i from X_i
+    /// (Δ(X_i, b_i) for a discriminative model): n + 1 states.
     pub states: Vec<AbstractState>,
-    /// Π f(X_i, b_i): the model's probability that every step succeeds (1 for an empty plan).
+    /// The product of the steps' probabilities (Π f(X_i, b_i) for a discriminative model): the
+    /// model's probability that every step goes as planned (1 for an empty plan).
     pub success_prob: f64,
 }
 
@@ -103,10 +105,12 @@ impl Plan {
 /// Details, so that the result is reproducible and matches the paper:
 /// - the goal test is made when a node is popped (so the returned path is the most probable
 ///   one), and every pop counts against `max_expansions`;
-/// - all candidates of a state are scored with *one* [`SuccessModel::success_probs`] call, made
+/// - all candidates of a state are scored with *one* [`SuccessModel::outcomes`] call, made
 ///   when the state is expanded; each state is expanded at most once;
-/// - a behaviour whose item is not in X, or whose Δ(X, b) = X, adds no edge; probabilities above
-///   1 are read as 1 (weights stay non-negative), and NaN is pruned;
+/// - the edges are the model's outcomes: Δ(X, b) with f(X, b) for a discriminative model, the
+///   modal next state for a generative one; a behaviour whose item is not in X, or whose
+///   outcome is X itself, adds no edge; probabilities above 1 are read as 1 (weights stay
+///   non-negative), and NaN is pruned;
 /// - ties in cost are broken by discovery order (the queue key is (cost, discovery index)), and
 ///   a node keeps its first parent unless a strictly cheaper one is found.
 pub fn plan_to_goal(
@@ -129,7 +133,7 @@ pub fn plan_to_goal(
     let mut index: HashMap<AbstractState, usize> = HashMap::from([(start.clone(), 0)]);
     let mut queue: PriorityQueue<usize, Reverse<(Cost, usize)>> = PriorityQueue::new();
     queue.push(0, Reverse((Cost(0.0), 0)));
-    let mut probs = Vec::new();
+    let mut outcomes = Vec::new();
 
     for _ in 0..config.max_expansions {
         let Some((at, _)) = queue.pop() else { break };
@@ -139,18 +143,12 @@ pub fn plan_to_goal(
         }
         let state = nodes[at].state.clone();
         let behaviours = candidates.candidates(&state);
-        model.success_probs(&state, &behaviours, &mut probs);
-        let kept = behaviours
-            .iter()
-            .zip(&probs)
-            .filter(|&(_, &prob)| is_edge(prob, config.min_prob));
-        for (behaviour, &prob) in kept {
-            let Some(next) = state.apply(behaviour) else {
+        model.outcomes(&state, &behaviours, config.min_prob, &mut outcomes);
+        let kept = behaviours.iter().zip(outcomes.drain(..));
+        for (behaviour, outcome) in kept {
+            let Some(Outcome { next, prob }) = outcome else {
                 continue;
             };
-            if next == state {
-                continue;
-            }
             let prob = prob.min(1.0);
             let cost = nodes[at].cost - prob.ln();
             let parent = Some(Parent {
@@ -180,12 +178,6 @@ pub fn plan_to_goal(
         }
     }
     None
-}
-
-/// Whether a behaviour of probability `prob` is an edge under the cut-off `min_prob`: the
-/// comparisons are false for NaN, so NaN is pruned, and so is 0 (it would weigh +∞).
-pub(crate) fn is_edge(prob: f64, min_prob: f64) -> bool {
-    prob >= min_prob && prob > 0.0
 }
 
 /// One discovered state of the search.

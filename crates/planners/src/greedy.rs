@@ -1,9 +1,8 @@
 //! Greedy planning, as neural constraint satisfaction (NCS, Chang et al. 2023) plans: one step
 //! at a time, the behaviour whose result comes closest to the goal, with no search beyond it.
 
-use mead_abstraction::{AbstractState, Goal, SuccessModel};
+use mead_abstraction::{AbstractState, Goal, Outcome, SuccessModel};
 
-use crate::dijkstra::is_edge;
 use crate::{Candidates, Plan};
 
 /// How much of `goal` `state` satisfies, in [0, 1]: for `All`, the share of its sub-goals
@@ -41,7 +40,7 @@ pub fn greedy_to_goal(
     model.success_probs(start, &behaviours, &mut probs);
     let mut best: Option<(f64, f64, usize, AbstractState)> = None;
     for (i, (b, &p)) in behaviours.iter().zip(&probs).enumerate() {
-        if !is_edge(p, min_prob) {
+        if !Outcome::is_edge(p, min_prob) {
             continue;
         }
         let Some(next) = start.apply(b) else {

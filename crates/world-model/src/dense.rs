@@ -21,7 +21,11 @@ pub(crate) struct Dense {
 
 impl Dense {
     /// burn's default initialisation, drawn from `rng`.
-    fn init(rng: &mut mead_abstraction::rng::ComponentRng, d_in: usize, d_out: usize) -> Self {
+    pub(crate) fn init(
+        rng: &mut mead_abstraction::rng::ComponentRng,
+        d_in: usize,
+        d_out: usize,
+    ) -> Self {
         let weight = kaiming_uniform(rng, d_in, d_in * d_out);
         let bias = kaiming_uniform(rng, d_in, d_out);
         Self {

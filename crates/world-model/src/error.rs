@@ -33,6 +33,18 @@ pub enum WorldModelError {
     /// There is nothing to fit: the transition statistics are empty.
     #[error("no transitions to fit: the transition statistics are empty")]
     NoData,
+
+    /// A generative fit found no transition recorded with its next state.
+    #[error(
+        "no transitions with their next states to fit the generative model (record them with `TransitionStats::record_next`)"
+    )]
+    NoNextStates,
+
+    /// The generative head was asked for trainable identity embeddings.
+    #[error(
+        "the generative head embeds identities with frozen text only (`identity_embedding = \"frozen_text\"`)"
+    )]
+    GenerativeEmbedding,
     /// A file or folder could not be read or written.
     #[error("cannot {action} `{}`: {source}", path.display())]
     Io {

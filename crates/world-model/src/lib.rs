@@ -9,8 +9,10 @@
 //! attribute) pairs, each embedded as identity embedding ++ attribute one-hot, which is what
 //! makes the exact "pair-table" training fast. [`AttentionModel::compile`] turns a fitted model
 //! into a [`CompiledModel`], plain Rust tables that planners query in microseconds. The
-//! baseline [`NonParametric`] plans with ρ itself (Zhang et al., 2018), and [`KMeansModel`] is
-//! the k-means model of NCS (Chang et al., 2023): cores of attribute vectors, edges between them.
+//! baseline [`NonParametric`] plans with ρ itself (Zhang et al., 2018), [`KMeansModel`] is
+//! the k-means model of NCS (Chang et al., 2023): cores of attribute vectors, edges between
+//! them, and [`GenerativeModel`] is the paper's generative comparison: the same encoder with a
+//! head that predicts each item's next attribute, Pr(X′ | X, b).
 //!
 //! Everything implements [`SuccessModel`](mead_abstraction::SuccessModel) where it can, and
 //! knows nothing of environments or planners. Fits are deterministic given a seed: batches and
@@ -58,6 +60,7 @@ mod cost;
 mod dataset;
 mod dense;
 mod error;
+mod generative;
 mod init;
 mod kmeans;
 mod net;
@@ -78,6 +81,7 @@ pub use compiled::{CompiledModel, Describer};
 pub use config::{AttentionConfig, IdentityEmbeddingKind};
 pub use cost::{Gemm, StepFlops, StepShape, gemm_seconds};
 pub use error::WorldModelError;
+pub use generative::GenerativeModel;
 pub use init::random_identity_vector;
 pub use kmeans::{KMeansModel, kmeans};
 pub use nonparametric::NonParametric;

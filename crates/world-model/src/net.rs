@@ -105,7 +105,7 @@ pub(crate) struct DirectBatch {
     pub second: Option<(Tensor<2>, Tensor<2>)>,
 }
 
-fn linear(dense: &Dense, device: &Device) -> Linear {
+pub(crate) fn linear(dense: &Dense, device: &Device) -> Linear {
     let weight = Tensor::<2>::from_data(
         TensorData::new(dense.weight.clone(), [dense.d_in, dense.d_out]),
         device,
@@ -131,7 +131,7 @@ pub(crate) fn host<const D: usize>(tensor: Tensor<D>) -> Vec<f32> {
         .expect("the model's tensors are f32")
 }
 
-fn dense(layer: &Linear) -> Dense {
+pub(crate) fn dense(layer: &Linear) -> Dense {
     let [d_in, d_out] = layer.weight.dims();
     let weight = host(layer.weight.val());
     let bias = host(layer.bias.as_ref().expect("every layer has a bias").val());

@@ -16,7 +16,9 @@
 //! behaviour left open is closed as harmlessly as the game allows.
 
 use mead_abstraction::rng::{ComponentRng, below, component_rng};
-use mead_abstraction::{AbstractState, Behaviour, Behaviours, single_item_behaviours};
+use mead_abstraction::{
+    AbstractExpert, AbstractState, Attribute, Behaviour, Behaviours, single_item_behaviours,
+};
 
 use super::glyphs::{self, AGENT, TaskObject};
 use super::map::attr;
@@ -242,6 +244,13 @@ impl Behaviours<NleObs> for MiniHackBehaviours {
         single_item_behaviours(state, attr::NAMES.len())
     }
 
+    fn expert(&self) -> Option<AbstractExpert> {
+        match self.task {
+            Task::Sandbox | Task::LevitateFreeze => None,
+            _ => Some(skill_expert),
+        }
+    }
+
     fn act(&mut self, behaviour: &Behaviour, _state: &AbstractState, obs: &NleObs) -> usize {
         let plan = self.plan(behaviour, obs);
         let key = self
@@ -252,4 +261,21 @@ impl Behaviours<NleObs> for MiniHackBehaviours {
             None => self.random_action(),
         }
     }
+}
+
+/// The abstract expert of the five one-object skill tasks: move the task object one stage
+/// along in_world → standing_on → in_inventory → used (walk onto it, pick it up, use it), as
+/// the scripted low-level experts do. `None` when no task object is left to move.
+fn skill_expert(state: &AbstractState) -> Option<Behaviour> {
+    let next = |a: Attribute| match a {
+        attr::IN_WORLD => Some(attr::STANDING_ON),
+        attr::STANDING_ON => Some(attr::IN_INVENTORY),
+        attr::IN_INVENTORY => Some(attr::USED),
+        _ => None,
+    };
+    state.items().iter().find_map(|&item| {
+        let glyph = i16::try_from(item.identity.0).ok()?;
+        TaskObject::of(glyph)?;
+        Some(Behaviour::new(item, next(item.attribute)?))
+    })
 }
