@@ -35,6 +35,18 @@ jobs:
           - { matrix: crafting-kmeans, cell: 4-steps+attention }
           - { matrix: crafting-kmeans, cell: 4-steps+kmeans-dijkstra }
           - { matrix: crafting-kmeans, cell: 4-steps+kmeans-greedy }
+          - { matrix: generative-vs-discriminative, cell: 1k+discriminative }
+          - { matrix: generative-vs-discriminative, cell: 1k+generative }
+          - { matrix: generative-vs-discriminative, cell: 2k+discriminative }
+          - { matrix: generative-vs-discriminative, cell: 2k+generative }
+          - { matrix: generative-vs-discriminative, cell: 5k+discriminative }
+          - { matrix: generative-vs-discriminative, cell: 5k+generative }
+          - { matrix: generative-vs-discriminative, cell: 10k+discriminative }
+          - { matrix: generative-vs-discriminative, cell: 10k+generative }
+          - { matrix: generative-vs-discriminative, cell: 20k+discriminative }
+          - { matrix: generative-vs-discriminative, cell: 20k+generative }
+          - { matrix: generative-vs-discriminative, cell: 50k+discriminative }
+          - { matrix: generative-vs-discriminative, cell: 50k+generative }
           - { matrix: paper-ablations, cell: freeze-wand+attention }
           - { matrix: paper-ablations, cell: freeze-wand+count }
           - { matrix: paper-ablations, cell: freeze-wand+random-explore }
@@ -43,6 +55,7 @@ jobs:
           - { matrix: paper-ablations, cell: freeze-wand+kmeans-greedy }
           - { matrix: paper-ablations, cell: freeze-wand+attention-no-memory }
           - { matrix: paper-ablations, cell: freeze-wand+kmeans-dijkstra-no-memory }
+          - { matrix: paper-ablations, cell: freeze-wand+generative }
           - { matrix: paper-ablations, cell: levitate-potion+attention }
           - { matrix: paper-ablations, cell: levitate-potion+count }
           - { matrix: paper-ablations, cell: levitate-potion+random-explore }
@@ -51,6 +64,7 @@ jobs:
           - { matrix: paper-ablations, cell: levitate-potion+kmeans-greedy }
           - { matrix: paper-ablations, cell: levitate-potion+attention-no-memory }
           - { matrix: paper-ablations, cell: levitate-potion+kmeans-dijkstra-no-memory }
+          - { matrix: paper-ablations, cell: levitate-potion+generative }
     steps:
       - uses: actions/checkout@v4
       - uses: dtolnay/rust-toolchain@1.95.0

@@ -123,9 +123,42 @@ pub fn matrix_report_markdown(matrix: &Matrix, cells: &[CellSummary]) -> String 
     out
 }
 
+/// The curves of a sweep: cells of one round each (e.g. one fit on a fixed data size) make
+/// one line per value of the last axis, through the cells' points in order of frames, each
+/// seed (by position) its own curve, so the chart shows success against the frames the
+/// cells ran.
+fn sweep_series(cells: &[&CellSummary]) -> Vec<(String, Vec<Curve>)> {
+    let mut groups: Vec<(String, Vec<&CellSummary>)> = Vec::new();
+    for &c in cells {
+        let name = c.cell.values.last().cloned().unwrap_or_default();
+        match groups.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, members)) => members.push(c),
+            None => groups.push((name, vec![c])),
+        }
+    }
+    groups
+        .into_iter()
+        .map(|(name, mut members)| {
+            members.sort_by(|a, b| a.curves[0][0].0.total_cmp(&b.curves[0][0].0));
+            let seeds = members.iter().map(|c| c.curves.len()).max().unwrap_or(0);
+            let curves = (0..seeds)
+                .map(|k| {
+                    members
+                        .iter()
+                        .filter_map(|c| c.curves.get(k).map(|curve| curve[0]))
+                        .collect()
+                })
+                .collect();
+            (name, curves)
+        })
+        .collect()
+}
+
 /// Writes `<out>/<matrix>/report.md` and one comparison chart per task
 /// (`<out>/<matrix>/<task>.svg`, the task's `/` as `-`) from what the cells' folders hold;
-/// returns the report's text and the charts' paths.
+/// returns the report's text and the charts' paths. A chart has a line per cell, or, when
+/// every cell ran one round (a sweep, e.g. over data sizes), a line per value of the last
+/// axis across the cells.
 pub fn write_matrix_report(
     matrix: &Matrix,
     out: &Path,
@@ -142,11 +175,19 @@ pub fn write_matrix_report(
     }
     let mut charts = Vec::new();
     for task in tasks {
-        let series: Vec<(String, Vec<Curve>)> = cells
+        let ran: Vec<&CellSummary> = cells
             .iter()
             .filter(|c| c.task == task && !c.curves.is_empty())
-            .map(|c| (c.cell.name.clone(), c.curves.clone()))
             .collect();
+        let sweep =
+            matrix.axes.len() > 1 && ran.iter().all(|c| c.curves.iter().all(|k| k.len() == 1));
+        let series = if sweep {
+            sweep_series(&ran)
+        } else {
+            ran.iter()
+                .map(|c| (c.cell.name.clone(), c.curves.clone()))
+                .collect()
+        };
         if series.is_empty() {
             continue;
         }
@@ -159,4 +200,48 @@ pub fn write_matrix_report(
     let path = dir.join(MATRIX_REPORT_FILE);
     std::fs::write(&path, &text).map_err(|e| ExperimentError::io(&path, e))?;
     Ok((text, charts))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cell(frames: &str, model: &str, points: &[(f64, f64)]) -> CellSummary {
+        CellSummary {
+            cell: Cell {
+                index: 0,
+                name: format!("{frames}+{model}"),
+                values: vec![frames.into(), model.into()],
+                sets: Vec::new(),
+            },
+            task: "t".into(),
+            summary: None,
+            curves: points.iter().map(|&p| vec![p]).collect(),
+            seconds_per_seed: None,
+        }
+    }
+
+    #[test]
+    fn a_sweep_draws_a_line_per_last_axis_value_through_the_cells_in_frame_order() {
+        let cells = [
+            cell("2k", "a", &[(2000.0, 0.5), (2001.0, 0.7)]),
+            cell("1k", "a", &[(1000.0, 0.1), (1002.0, 0.3)]),
+            cell("1k", "b", &[(1000.0, 0.2), (1001.0, 0.4)]),
+        ];
+        let refs: Vec<&CellSummary> = cells.iter().collect();
+        let series = sweep_series(&refs);
+        assert_eq!(series.len(), 2);
+        assert_eq!(series[0].0, "a");
+        assert_eq!(
+            series[0].1,
+            vec![
+                vec![(1000.0, 0.1), (2000.0, 0.5)],
+                vec![(1002.0, 0.3), (2001.0, 0.7)]
+            ]
+        );
+        assert_eq!(
+            series[1],
+            ("b".into(), vec![vec![(1000.0, 0.2)], vec![(1001.0, 0.4)]])
+        );
+    }
 }
