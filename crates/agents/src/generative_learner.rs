@@ -5,7 +5,7 @@ use mead_abstraction::{AbstractState, Identity, SuccessModel, TransitionStats};
 use mead_world_model::{AttentionConfig, GenerativeModel};
 
 use crate::AgentError;
-use crate::learner::{FitSummary, Learner, accuracy};
+use crate::learner::{FitSummary, Learner};
 
 /// The generative world model, refitted from scratch on every transition's next state after
 /// each collection (the agent records X′ with every transition). Planners see f(X, b) = the
@@ -46,16 +46,12 @@ impl Learner for GenerativeLearner {
         seed: u64,
     ) -> Result<FitSummary, AgentError> {
         let report = self.model.fit(stats, describe, seed)?;
-        tracing::debug!(
-            steps = report.steps,
-            seconds = report.seconds,
-            "generative fit"
-        );
-        Ok(FitSummary {
-            steps: report.steps as u64,
-            resets: 0,
-            accuracy: accuracy(&self.model, stats, self.rho_epsilon),
-        })
+        Ok(FitSummary::of(
+            &report,
+            &self.model,
+            stats,
+            self.rho_epsilon,
+        ))
     }
 
     fn prepare(&mut self, state: &AbstractState, describe: &dyn Fn(Identity) -> String) {

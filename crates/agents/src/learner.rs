@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use mead_abstraction::{AbstractState, Identity, SuccessModel, TransitionStats};
+use mead_world_model::FitReport;
 
 use crate::AgentError;
 
@@ -16,6 +17,29 @@ pub struct FitSummary {
     /// The model's accuracy on the data at the end of the fit: the fraction of (X, b) pairs
     /// where (f > 0.5) equals (ρ > 0.5).
     pub accuracy: f64,
+}
+
+impl FitSummary {
+    /// The summary of a neural fit's `report`, with the fitted `model`'s accuracy on `stats`
+    /// (ρ smoothed with `epsilon`).
+    pub fn of(
+        report: &FitReport,
+        model: &dyn SuccessModel,
+        stats: &TransitionStats,
+        epsilon: f64,
+    ) -> Self {
+        tracing::debug!(
+            steps = report.steps,
+            resets = report.resets,
+            seconds = report.seconds,
+            "fit"
+        );
+        Self {
+            steps: report.steps as u64,
+            resets: report.resets as u32,
+            accuracy: accuracy(model, stats, epsilon),
+        }
+    }
 }
 
 /// A success model learned from transition statistics.

@@ -177,17 +177,12 @@ impl Learner for AttentionLearner {
     ) -> Result<FitSummary, AgentError> {
         let report = self.model.fit(stats, describe, seed)?;
         self.compiled = self.model.compile();
-        tracing::debug!(
-            steps = report.steps,
-            resets = report.resets,
-            seconds = report.seconds,
-            "fit"
-        );
-        Ok(FitSummary {
-            steps: report.steps as u64,
-            resets: report.resets as u32,
-            accuracy: accuracy(&self.compiled, stats, self.rho_epsilon),
-        })
+        Ok(FitSummary::of(
+            &report,
+            &self.compiled,
+            stats,
+            self.rho_epsilon,
+        ))
     }
 
     fn prepare(&mut self, state: &AbstractState, describe: &dyn Fn(Identity) -> String) {
