@@ -140,11 +140,11 @@ pub fn summarize(experiment: &Path, cut: bool) -> Result<Summary, ExperimentErro
         .copied()
         .unwrap_or((0.0, 0.0, 0.0));
     let frames_to = [0.8, 0.9].map(|level| stats.iter().find(|s| s.1 >= level).map(|s| s.0));
+    // Each seed's last kept round (none while a cut keeps no round); 0, not −0, when empty.
     let unique = runs
         .iter()
-        .filter_map(|r| r.get(kept(r).saturating_sub(1)))
-        .map(|m| m.unique_transitions as f64)
-        .sum::<f64>()
+        .filter_map(|r| kept(r).checked_sub(1).and_then(|at| r.get(at)))
+        .fold(0.0, |sum, m| sum + m.unique_transitions as f64)
         / runs.len() as f64;
     Ok(Summary {
         name: experiment
@@ -288,6 +288,14 @@ mod tests {
         assert_eq!(s.final_success.0, 0.75);
         assert_eq!(s.frames, 250.0);
         assert!(report_table(std::slice::from_ref(&s)).contains("2–3"));
+        assert_eq!(s.unique_transitions, 3.0);
+        // A seed that has started but finished no round: the cut keeps no round, and no
+        // round's transitions are counted (0, not −0 or round 1's).
+        std::fs::write(root.join("1").join(METRICS_FILE), "").unwrap();
+        std::fs::remove_file(root.join("1").join(DONE_FILE)).unwrap();
+        let s = summarize(&root, true).unwrap();
+        assert_eq!(s.rounds, 0, "{s:?}");
+        assert!(s.unique_transitions == 0.0 && s.unique_transitions.is_sign_positive());
         std::fs::remove_dir_all(&root).unwrap();
     }
 }
