@@ -54,19 +54,26 @@ pub struct Corrected<'a> {
     weight: f64,
 }
 
-impl SuccessModel for Corrected<'_> {
-    fn success_probs(&self, state: &AbstractState, behaviours: &[Behaviour], out: &mut Vec<f64>) {
-        self.base.success_probs(state, behaviours, out);
+impl Corrected<'_> {
+    /// Folds this episode's outcomes from `state` into the base model's `probs`.
+    fn correct(&self, state: &AbstractState, behaviours: &[Behaviour], probs: &mut [f64]) {
         if self.weight <= 0.0 {
             return;
         }
         if let Some(list) = self.memory.tries.get(state) {
-            for (b, f) in behaviours.iter().zip(out.iter_mut()) {
+            for (b, f) in behaviours.iter().zip(probs.iter_mut()) {
                 if let Some(&(_, s, n)) = list.iter().find(|(x, _, _)| x == b) {
                     *f = (*f * self.weight + f64::from(s)) / (self.weight + f64::from(n));
                 }
             }
         }
+    }
+}
+
+impl SuccessModel for Corrected<'_> {
+    fn success_probs(&self, state: &AbstractState, behaviours: &[Behaviour], out: &mut Vec<f64>) {
+        self.base.success_probs(state, behaviours, out);
+        self.correct(state, behaviours, out);
     }
 
     /// The base model's outcomes, where an outcome is b's success Δ(X, b) its probability
@@ -81,9 +88,10 @@ impl SuccessModel for Corrected<'_> {
         if self.weight <= 0.0 || !self.memory.tries.contains_key(state) {
             return self.base.outcomes(state, behaviours, min_prob, out);
         }
-        let (mut base, mut corrected) = (Vec::new(), Vec::new());
+        let mut base = Vec::new();
         self.base.success_probs(state, behaviours, &mut base);
-        self.success_probs(state, behaviours, &mut corrected);
+        let mut corrected = base.clone();
+        self.correct(state, behaviours, &mut corrected);
         self.base.outcomes(state, behaviours, 0.0, out);
         let each = behaviours
             .iter()

@@ -351,8 +351,8 @@ fn table_identities(vocabulary: &Vocabulary) -> Option<&[Identity]> {
 }
 
 /// burn's Adam with the config's betas and ε (burn's default ε is 1e-5, the paper's 1e-8): the
-/// optimizer of the reference steps in the tests.
-#[cfg(test)]
+/// generative model's optimizer, and that of the attention model's reference steps in the
+/// tests.
 pub(crate) fn burn_adam(config: &AttentionConfig) -> burn::optim::ModuleOptimizer {
     burn::optim::AdamConfig::new()
         .with_beta_1(config.adam_betas.0 as f32)

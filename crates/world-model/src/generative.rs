@@ -2,12 +2,13 @@
 //! the distribution over next abstract states (paper §4.5 and App. "Generative and
 //! Discriminative Modelling").
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::fmt;
 use std::sync::Arc;
 use std::time::Instant;
 
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 use mead_abstraction::embedding::item_features;
 use mead_abstraction::rng::component_rng;
@@ -17,6 +18,7 @@ use mead_abstraction::{
 };
 use rand_chacha::rand_core::Rng as _;
 
+use crate::attention::burn_adam;
 use crate::dataset::BatchSampler;
 use crate::dense::{Dense, dot};
 use crate::init::init_seeds;
@@ -82,11 +84,13 @@ struct RowCode {
     target: Vec<f32>,
 }
 
-/// The host tables: weights, and every attribute's row of each identity met.
+/// The host tables: weights, and every attribute's row of each identity met (with the
+/// identity's vector, so new weights rebuild the rows without embedding again).
 struct Tables {
     weights: GenerativeWeights,
     num_attributes: usize,
     index: HashMap<Identity, usize>,
+    identities: Vec<(Identity, Vec<f32>)>,
     rows: Vec<RowCode>,
 }
 
@@ -96,6 +100,7 @@ impl Tables {
             weights,
             num_attributes,
             index: HashMap::new(),
+            identities: Vec::new(),
             rows: Vec::new(),
         }
     }
@@ -122,15 +127,16 @@ impl Tables {
         }
     }
 
-    fn insert(&mut self, identity: Identity, vector: &[f32]) {
+    fn insert(&mut self, identity: Identity, vector: Vec<f32>) {
         if self.index.contains_key(&identity) {
             return;
         }
         self.index.insert(identity, self.rows.len());
         for a in 0..self.num_attributes {
-            let code = self.code(vector, Attribute(a as u8));
+            let code = self.code(&vector, Attribute(a as u8));
             self.rows.push(code);
         }
+        self.identities.push((identity, vector));
     }
 
     fn get(&self, item: Item) -> Option<&RowCode> {
@@ -232,11 +238,18 @@ impl GenerativeModel {
 
     /// Fresh weights from `init_seed`.
     pub fn reset(&mut self, init_seed: u64) {
+        let weights = self.reset_net(init_seed);
+        self.rebuild_tables(weights);
+    }
+
+    /// Fresh network weights from `init_seed`, the host tables left as they are; returns the
+    /// weights.
+    fn reset_net(&mut self, init_seed: u64) -> GenerativeWeights {
         let weights =
             Self::fresh_weights(&self.config, self.vocabulary.num_attributes(), init_seed);
         self.net = GenerativeNet::from_weights(&weights, &self.device);
         self.init_seed = init_seed;
-        self.rebuild_tables(weights);
+        weights
     }
 
     /// Makes the host tables hold every identity of `state` (its text from `describe`).
@@ -244,7 +257,7 @@ impl GenerativeModel {
         for item in state.items() {
             if !self.tables.index.contains_key(&item.identity) {
                 let vector = self.embedder.embed(&describe(item.identity));
-                self.tables.insert(item.identity, &vector);
+                self.tables.insert(item.identity, vector);
             }
         }
     }
@@ -270,31 +283,29 @@ impl GenerativeModel {
         if data.len() == 0 {
             return Err(WorldModelError::NoNextStates);
         }
-        self.reset(init_seeds(seed).next_u64());
+        // The host tables follow the trained weights at the end.
+        self.reset_net(init_seeds(seed).next_u64());
         let inputs = self.vocab_inputs();
         let config = self.config.clone();
-        let mut optimizer = adam(&config);
+        let mut optimizer = burn_adam(&config);
         let mut sampler = BatchSampler::new(
             data.len(),
             config.max_batch,
             component_rng(seed, "world-model/generative-batches"),
         );
-        let full = data.len() <= config.max_batch;
-        let mut cached: Option<(Batch, Tensor<3>)> = None;
+        // Every batch is the whole set when it fits in one: built once.
+        let whole = (data.len() <= config.max_batch).then(|| {
+            let all: Vec<u32> = (0..data.len() as u32).collect();
+            self.batch(&data, &all)
+        });
         let (mut steps, mut accuracy) = (0usize, None::<f64>);
         let mut loss;
         let s = config.accuracy_smoothing;
         let converged = loop {
             let indices = sampler.next_batch().to_vec();
-            let (batch, distribution) = match (&cached, full) {
-                (Some(b), true) => b.clone(),
-                _ => {
-                    let made = self.batch(&data, &indices);
-                    if full {
-                        cached = Some(made.clone());
-                    }
-                    made
-                }
+            let (batch, distribution) = match &whole {
+                Some(b) => b.clone(),
+                None => self.batch(&data, &indices),
             };
             let (batch_loss, logits) = self.net.loss(inputs.clone(), &batch, distribution);
             loss = f64::from(host(batch_loss.clone())[0]);
@@ -332,37 +343,69 @@ impl GenerativeModel {
         state: &AbstractState,
         behaviour: &Behaviour,
     ) -> Option<Vec<Vec<f64>>> {
-        let slots = self.slot_logits(state, behaviour)?;
+        let slots = self.slot_logits(&self.codes(state), state, behaviour)?;
         Some(slots.logits.iter().map(|z| softmax(z)).collect())
     }
 
     /// The modal next state argmax Pr(X′ | X, b) (each slot's most probable class) and its
     /// probability; `None` when b's items are not in `state`.
     pub fn predict_next(&self, state: &AbstractState, behaviour: &Behaviour) -> Option<Outcome> {
-        let slots = self.slot_logits(state, behaviour)?;
-        let gone = self.vocabulary.num_attributes();
-        let mut prob = 1.0;
-        let mut items = Vec::with_capacity(state.len());
-        for (item, logits) in state.items().iter().zip(&slots.logits) {
-            let p = softmax(logits);
-            let class = argmax(&p);
-            prob *= p[class];
-            if class != gone {
-                items.push(item.with_attribute(Attribute(class as u8)));
-            }
-        }
+        let (classes, prob) = self.modal(&self.codes(state), state, behaviour)?;
         Some(Outcome {
-            next: AbstractState::new(items),
+            next: self.state_of(state, &classes),
             prob,
         })
     }
 
-    /// The logits of every slot of `state` under `behaviour`.
-    fn slot_logits(&self, state: &AbstractState, behaviour: &Behaviour) -> Option<SlotLogits> {
+    /// Each slot's most probable class under `behaviour`, and the product of their
+    /// probabilities; `codes` are `state`'s items' ([`codes`](Self::codes)).
+    fn modal(
+        &self,
+        codes: &[Cow<'_, RowCode>],
+        state: &AbstractState,
+        behaviour: &Behaviour,
+    ) -> Option<(Vec<usize>, f64)> {
+        let slots = self.slot_logits(codes, state, behaviour)?;
+        let mut prob = 1.0;
+        let classes = slots
+            .logits
+            .iter()
+            .map(|logits| {
+                let p = softmax(logits);
+                let class = argmax(&p);
+                prob *= p[class];
+                class
+            })
+            .collect();
+        Some((classes, prob))
+    }
+
+    /// The state whose items are `state`'s with the attributes `classes` (gone ones left out).
+    fn state_of(&self, state: &AbstractState, classes: &[usize]) -> AbstractState {
+        let gone = self.vocabulary.num_attributes();
+        let kept = state
+            .items()
+            .iter()
+            .zip(classes)
+            .filter(|&(_, &c)| c != gone);
+        AbstractState::new(kept.map(|(item, &c)| item.with_attribute(Attribute(c as u8))))
+    }
+
+    /// The host codes of `state`'s items, in order.
+    fn codes(&self, state: &AbstractState) -> Vec<Cow<'_, RowCode>> {
+        state.items().iter().map(|&x| self.code(x)).collect()
+    }
+
+    /// The logits of every slot of `state` under `behaviour`; `codes` are `state`'s items'.
+    fn slot_logits(
+        &self,
+        codes: &[Cow<'_, RowCode>],
+        state: &AbstractState,
+        behaviour: &Behaviour,
+    ) -> Option<SlotLogits> {
         if !behaviour.applies_to(state) {
             return None;
         }
-        let codes: Vec<_> = state.items().iter().map(|&x| self.code(x)).collect();
         let changes: Vec<_> = behaviour.changes().map(|c| self.code(c.target())).collect();
         let targets = target_slots(state, behaviour);
         let classes = self.vocabulary.num_attributes() + 1;
@@ -375,7 +418,7 @@ impl GenerativeModel {
         let attention = softmax(&scores);
         let mut context: Vec<f64> = w.context.bias.iter().map(|&b| f64::from(b)).collect();
         let mut target: Vec<f64> = w.target.bias.iter().map(|&b| f64::from(b)).collect();
-        for (a, code) in attention.iter().zip(&codes) {
+        for (a, code) in attention.iter().zip(codes) {
             for c in 0..classes {
                 context[c] += a * f64::from(code.context[c]);
                 target[c] += a * f64::from(code.target[c]);
@@ -400,16 +443,16 @@ impl GenerativeModel {
     }
 
     /// The host code of `item`: from the tables, or computed now for an identity never met.
-    fn code(&self, item: Item) -> std::borrow::Cow<'_, RowCode> {
+    fn code(&self, item: Item) -> Cow<'_, RowCode> {
         if let Some(code) = self.tables.get(item) {
-            return std::borrow::Cow::Borrowed(code);
+            return Cow::Borrowed(code);
         }
         let text = match &self.describer {
             Some(describe) => describe(item.identity),
             None => format!("#{}", item.identity.0),
         };
         let vector = self.embedder.embed(&text);
-        std::borrow::Cow::Owned(self.tables.code(&vector, item.attribute))
+        Cow::Owned(self.tables.code(&vector, item.attribute))
     }
 
     /// The host tables under `weights`, for every identity met so far.
@@ -419,25 +462,18 @@ impl GenerativeModel {
             Tables::new(weights, self.vocabulary.num_attributes()),
         );
         for (at, &identity) in self.vocabulary.identities().iter().enumerate() {
-            let vector = self
-                .vocabulary
-                .text_vector(at)
-                .expect("frozen text")
-                .to_vec();
-            self.tables.insert(identity, &vector);
+            let vector = self.vocabulary.text_vector(at).expect("frozen text");
+            self.tables.insert(identity, vector.to_vec());
         }
         // Identities only prepared (not fitted) keep their rows too, in their first order.
-        let mut prepared: Vec<(usize, Identity)> =
-            old.index.iter().map(|(&id, &at)| (at, id)).collect();
-        prepared.sort_unstable();
-        for (_, identity) in prepared {
+        for (identity, _) in old.identities {
             if !self.tables.index.contains_key(&identity) {
                 let text = match &self.describer {
                     Some(describe) => describe(identity),
                     None => format!("#{}", identity.0),
                 };
                 let vector = self.embedder.embed(&text);
-                self.tables.insert(identity, &vector);
+                self.tables.insert(identity, vector);
             }
         }
     }
@@ -559,22 +595,14 @@ fn argmax(p: &[f64]) -> usize {
     best
 }
 
-/// burn's Adam with the config's betas and ε.
-fn adam(config: &AttentionConfig) -> ModuleOptimizer {
-    AdamConfig::new()
-        .with_beta_1(config.adam_betas.0 as f32)
-        .with_beta_2(config.adam_betas.1 as f32)
-        .with_epsilon(config.adam_eps as f32)
-        .init()
-}
-
 impl SuccessModel for GenerativeModel {
     /// The probability that b's item takes its new attribute (for a two-item behaviour, the
     /// product of both items' probabilities); 0 when b's items are not in `state`.
     fn success_probs(&self, state: &AbstractState, behaviours: &[Behaviour], out: &mut Vec<f64>) {
         out.clear();
+        let codes = self.codes(state);
         for behaviour in behaviours {
-            let Some(slots) = self.slot_logits(state, behaviour) else {
+            let Some(slots) = self.slot_logits(&codes, state, behaviour) else {
                 out.push(0.0);
                 continue;
             };
@@ -597,9 +625,11 @@ impl SuccessModel for GenerativeModel {
         out: &mut Vec<Option<Outcome>>,
     ) {
         out.clear();
+        let codes = self.codes(state);
         out.extend(behaviours.iter().map(|b| {
-            self.predict_next(state, b)
-                .filter(|o| Outcome::is_edge(o.prob, min_prob) && &o.next != state)
+            let (classes, prob) = self.modal(&codes, state, b)?;
+            let next = Outcome::is_edge(prob, min_prob).then(|| self.state_of(state, &classes))?;
+            (&next != state).then_some(Outcome { next, prob })
         }));
     }
 }
@@ -722,7 +752,9 @@ mod tests {
         let classes = data.classes;
         let mut worst = 0.0f32;
         for (at, e) in stats.entries().iter().enumerate() {
-            let slots = m.slot_logits(&e.state, &e.behaviour).unwrap();
+            let slots = m
+                .slot_logits(&m.codes(&e.state), &e.state, &e.behaviour)
+                .unwrap();
             for (slot, z) in slots.logits.iter().enumerate() {
                 let from = (at * data.slots + slot) * classes;
                 for (a, b) in z.iter().zip(&burn[from..from + classes]) {

@@ -29,7 +29,7 @@ use burn::tensor::{Bool, Device, Tensor, TensorData};
 use crate::dense::{Dense, Weights};
 
 /// The score given to padded slots before the softmax.
-const PAD_SCORE: f32 = -1.0e9;
+pub(crate) const PAD_SCORE: f32 = -1.0e9;
 
 /// The discriminative attention model f_θ(X, b) as a burn module.
 #[derive(Module, Debug)]
@@ -118,8 +118,7 @@ pub(crate) fn linear(dense: &Dense, device: &Device) -> Linear {
 }
 
 /// The bias of `layer` (every layer has one).
-#[cfg(test)]
-fn bias_of(layer: &Linear) -> Tensor<1> {
+pub(crate) fn bias_of(layer: &Linear) -> Tensor<1> {
     layer.bias.as_ref().expect("every layer has a bias").val()
 }
 

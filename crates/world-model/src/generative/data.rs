@@ -43,7 +43,7 @@ pub(crate) fn slot_classes(
     let order = (0..items.len())
         .filter(|&s| !is_target(s))
         .chain((0..items.len()).filter(|&s| is_target(s)));
-    for slot in order.collect::<Vec<_>>() {
+    for slot in order {
         if let Some(at) = left.iter().position(|&x| x == Some(items[slot])) {
             left[at] = None;
             class[slot] = Some(usize::from(items[slot].attribute.0));

@@ -18,12 +18,8 @@ use burn::tensor::activation::{log_softmax, relu, softmax};
 use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
 use crate::dense::Dense;
-use crate::init::kaiming_uniform;
-use crate::net::{dense, linear};
+use crate::net::{PAD_SCORE, bias_of, dense, linear};
 use mead_abstraction::rng::component_rng;
-
-/// The score given to padded slots before the softmax.
-const PAD_SCORE: f32 = -1.0e9;
 
 /// Every weight of the generative model, as plain vectors.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,12 +43,7 @@ impl GenerativeWeights {
     /// Fresh weights (burn's default initialisation) for weight-init seed `seed`.
     pub fn init(d_in: usize, d_hidden: usize, d_k: usize, classes: usize, seed: u64) -> Self {
         let mut rng = component_rng(seed, "world-model/generative-weights");
-        let mut layer = |d_in: usize, d_out: usize| Dense {
-            d_in,
-            d_out,
-            weight: kaiming_uniform(&mut rng, d_in, d_in * d_out),
-            bias: kaiming_uniform(&mut rng, d_in, d_out),
-        };
+        let mut layer = |d_in: usize, d_out: usize| Dense::init(&mut rng, d_in, d_out);
         Self {
             enc1: layer(d_in, d_hidden),
             enc2: layer(d_hidden, d_hidden),
@@ -189,8 +180,8 @@ impl GenerativeNet {
             (attention.clone() * gather(table, &batch.item_index)).sum_dim(1)
                 + bias.reshape([1, 1, classes])
         };
-        let context = attend(context_table, bias(&self.context));
-        let target = attend(target_table, bias(&self.target));
+        let context = attend(context_table, bias_of(&self.context));
+        let target = attend(target_table, bias_of(&self.target));
         let change = gather(change_table, &batch.change_index);
         gather(item_table, &batch.item_index)
             + context
@@ -214,11 +205,6 @@ impl GenerativeNet {
             .div_scalar(batch.size as f64);
         (loss, logits)
     }
-}
-
-/// The bias of an affine layer (every layer has one).
-fn bias(layer: &Linear) -> Tensor<1> {
-    layer.bias.as_ref().expect("every layer has a bias").val()
 }
 
 /// A `[len]` index tensor.
