@@ -455,7 +455,8 @@ impl GenerativeModel {
         Cow::Owned(self.tables.code(&vector, item.attribute))
     }
 
-    /// The host tables under `weights`, for every identity met so far.
+    /// The host tables under `weights`, for every identity met so far: the fitted ones, then
+    /// those only prepared, each with the vector it was met with.
     fn rebuild_tables(&mut self, weights: GenerativeWeights) {
         let old = std::mem::replace(
             &mut self.tables,
@@ -465,16 +466,8 @@ impl GenerativeModel {
             let vector = self.vocabulary.text_vector(at).expect("frozen text");
             self.tables.insert(identity, vector.to_vec());
         }
-        // Identities only prepared (not fitted) keep their rows too, in their first order.
-        for (identity, _) in old.identities {
-            if !self.tables.index.contains_key(&identity) {
-                let text = match &self.describer {
-                    Some(describe) => describe(identity),
-                    None => format!("#{}", identity.0),
-                };
-                let vector = self.embedder.embed(&text);
-                self.tables.insert(identity, vector);
-            }
+        for (identity, vector) in old.identities {
+            self.tables.insert(identity, vector);
         }
     }
 
@@ -651,7 +644,7 @@ mod tests {
         DOOR, IN_INVENTORY, IN_WORLD, KEY, NUM_ATTRIBUTES, PLAYER, USED, describe, rule,
         small_config,
     };
-    use mead_abstraction::{HashedTextEmbedder, single_item_behaviours};
+    use mead_abstraction::{HashedTextEmbedder, Identity, single_item_behaviours};
 
     fn model() -> GenerativeModel {
         let config = small_config();
@@ -763,6 +756,21 @@ mod tests {
             }
         }
         assert!(worst < 1e-4, "max |Δlogit| = {worst}");
+    }
+
+    #[test]
+    fn an_identity_met_only_in_planning_keeps_its_description_after_a_refit() {
+        let mut m = model();
+        let stats = rule_data();
+        m.fit(&stats, &describe, 1).unwrap();
+        let boots = Item::new(Identity(6), IN_WORLD);
+        m.prepare(&AbstractState::new([boots]), &describe);
+        m.fit(&stats, &describe, 2).unwrap();
+        let vector = m.embedder.embed(&describe(boots.identity));
+        let expected = m.tables.code(&vector, IN_WORLD);
+        let kept = m.tables.get(boots).expect("a prepared identity keeps its rows");
+        assert_eq!(kept.key, expected.key);
+        assert_eq!(kept.item, expected.item);
     }
 
     #[test]
