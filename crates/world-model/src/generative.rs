@@ -768,7 +768,10 @@ mod tests {
         m.fit(&stats, &describe, 2).unwrap();
         let vector = m.embedder.embed(&describe(boots.identity));
         let expected = m.tables.code(&vector, IN_WORLD);
-        let kept = m.tables.get(boots).expect("a prepared identity keeps its rows");
+        let kept = m
+            .tables
+            .get(boots)
+            .expect("a prepared identity keeps its rows");
         assert_eq!(kept.key, expected.key);
         assert_eq!(kept.item, expected.item);
     }
