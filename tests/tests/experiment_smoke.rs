@@ -5,9 +5,9 @@
 use std::path::{Path, PathBuf};
 
 use mead_experiments::{
-    CONFIG_FILE, CURVE_FILE, DONE_FILE, EPISODES_FILE, EPISODES_HEADER, Existing, ExperimentConfig,
-    GRAPH_FILE, METRICS_FILE, MetricsLine, PPO_DIR, RunOptions, TIMING_FILE, run_experiment,
-    run_seed,
+    CHECKPOINT_DIR, CONFIG_FILE, CURVE_FILE, DONE_FILE, EPISODES_FILE, EPISODES_HEADER, Existing,
+    ExperimentConfig, GRAPH_FILE, METRICS_FILE, MetricsLine, PPO_DIR, RunOptions, TIMING_FILE,
+    run_experiment, run_seed,
 };
 use mead_low_level::PPO_FILE;
 
@@ -156,7 +156,12 @@ fn a_ppo_baseline_smoke_run_writes_its_files_and_repeats_exactly() {
     ] {
         assert!(dir.join(file).exists(), "{file} missing");
     }
-    assert!(dir.join(PPO_DIR).join(PPO_FILE).exists());
+    assert!(
+        dir.join(CHECKPOINT_DIR)
+            .join(PPO_DIR)
+            .join(PPO_FILE)
+            .exists()
+    );
     let metrics = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
     let lines: Vec<MetricsLine> = metrics
         .lines()

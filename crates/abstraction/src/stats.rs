@@ -45,11 +45,44 @@ pub struct Entry {
 ///
 /// Entries are kept in first-seen order, and every iteration follows that order, so results
 /// never depend on hash order.
-#[derive(Clone, Debug, Default)]
+///
+/// It serializes as its list of entries (a checkpoint's dataset).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(into = "Vec<Entry>", try_from = "Vec<Entry>")]
 pub struct TransitionStats {
     entries: Vec<Entry>,
     index: HashMap<(AbstractState, Behaviour), usize>,
     transitions: u64,
+}
+
+impl From<TransitionStats> for Vec<Entry> {
+    fn from(stats: TransitionStats) -> Self {
+        stats.entries
+    }
+}
+
+impl TryFrom<Vec<Entry>> for TransitionStats {
+    type Error = String;
+
+    /// The statistics of these entries, in their order; refuses a pair listed twice.
+    fn try_from(entries: Vec<Entry>) -> Result<Self, String> {
+        let mut index = HashMap::with_capacity(entries.len());
+        let mut transitions = 0;
+        for (at, e) in entries.iter().enumerate() {
+            if index.insert((e.state.clone(), e.behaviour), at).is_some() {
+                return Err(format!(
+                    "the pair ({}, {:?}) is listed twice",
+                    e.state, e.behaviour
+                ));
+            }
+            transitions += e.counts.total;
+        }
+        Ok(Self {
+            entries,
+            index,
+            transitions,
+        })
+    }
 }
 
 impl TransitionStats {
@@ -288,6 +321,27 @@ mod tests {
         assert!(stats.forget_next(&x, &b, &x, false));
         assert_eq!(stats.entries()[0].outcomes, vec![(after, 2)]);
         assert_eq!(stats.transitions(), 3);
+    }
+
+    #[test]
+    fn statistics_round_trip_through_json() {
+        let mut stats = TransitionStats::new();
+        let (x, b) = pair(1);
+        let (y, c) = pair(2);
+        stats.record_next(&x, &b, &y, true);
+        stats.record(&y, &c, false);
+        stats.record(&x, &b, false);
+        let json = serde_json::to_string(&stats).unwrap();
+        let back: TransitionStats = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.entries(), stats.entries());
+        assert_eq!(back.transitions(), 3);
+        assert_eq!(back.counts(&x, &b), stats.counts(&x, &b));
+        let twice = format!(
+            "[{0},{0}]",
+            serde_json::to_string(&stats.entries()[0]).unwrap()
+        );
+        let err = serde_json::from_str::<TransitionStats>(&twice).unwrap_err();
+        assert!(err.to_string().contains("listed twice"), "{err}");
     }
 
     #[test]

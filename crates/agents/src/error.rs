@@ -35,6 +35,12 @@ pub enum AgentError {
     /// The agent keeps nothing it could save or load.
     #[error("the {0} agent keeps no checkpoint")]
     NoCheckpoint(&'static str),
+    /// A checkpoint could not be written or read, or does not fit this agent.
+    #[error("checkpoint: {0}")]
+    Checkpoint(String),
+    /// The agent cannot start from another run's checkpoint (only MEAD-family agents can).
+    #[error("this agent cannot start from a pre-trained checkpoint (transfer is MEAD's)")]
+    NoTransfer,
 }
 
 impl AgentError {

@@ -50,6 +50,22 @@ impl Explorer {
         }
     }
 
+    /// The strategy's random stream (for a checkpoint).
+    pub fn rng(&self) -> &ComponentRng {
+        match self {
+            Explorer::Mcts(mcts) => mcts.rng(),
+            Explorer::Random(rng) | Explorer::Expert { rng, .. } => rng,
+        }
+    }
+
+    /// Replaces the strategy's random stream (restoring a checkpoint).
+    pub fn set_rng(&mut self, new: ComponentRng) {
+        match self {
+            Explorer::Mcts(mcts) => mcts.set_rng(new),
+            Explorer::Random(rng) | Explorer::Expert { rng, .. } => *rng = new,
+        }
+    }
+
     /// The behaviour to explore from `state`; `None` when there are no candidates. `expert`
     /// is the task's abstract expert, if it has one.
     pub fn choose(

@@ -69,10 +69,16 @@ pub trait Learner {
         Ok(())
     }
 
-    /// Replaces the model with the one saved in `dir`.
-    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
-        let _ = dir;
+    /// Replaces the model with the one saved in `dir` (which must have this learner's
+    /// settings), fitted on `stats`.
+    fn load(&mut self, dir: &Path, stats: &TransitionStats) -> Result<(), AgentError> {
+        let _ = (dir, stats);
         Err(AgentError::NoCheckpoint("this learner's"))
+    }
+
+    /// Whether [`save`](Self::save) and [`load`](Self::load) give back the model exactly.
+    fn resumable(&self) -> bool {
+        false
     }
 }
 

@@ -199,11 +199,49 @@ impl Learner for AttentionLearner {
         Ok(self.model.save(dir)?)
     }
 
-    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
+    fn load(&mut self, dir: &Path, _stats: &TransitionStats) -> Result<(), AgentError> {
         let embedder = Arc::clone(self.model.embedder());
-        *self = Self::from_model(AttentionModel::load(dir, embedder)?);
+        let loaded = AttentionModel::load(dir, embedder)?;
+        let differs = config_differences(self.model.config(), loaded.config());
+        if !differs.is_empty() {
+            return Err(AgentError::Checkpoint(format!(
+                "the model in {} has another shape or settings than this run's: {}",
+                dir.display(),
+                differs.join(", ")
+            )));
+        }
+        if loaded.vocabulary().num_attributes() != self.model.vocabulary().num_attributes() {
+            return Err(AgentError::Checkpoint(format!(
+                "the model in {} knows {} attributes, this task has {}",
+                dir.display(),
+                loaded.vocabulary().num_attributes(),
+                self.model.vocabulary().num_attributes()
+            )));
+        }
+        *self = Self::from_model(loaded);
         Ok(())
     }
+
+    fn resumable(&self) -> bool {
+        true
+    }
+}
+
+/// The settings in which two configs differ, as "key: saved X, this run's Y" (empty when
+/// they agree).
+fn config_differences(ours: &impl Serialize, saved: &impl Serialize) -> Vec<String> {
+    let (Ok(serde_json::Value::Object(ours)), Ok(serde_json::Value::Object(saved))) =
+        (serde_json::to_value(ours), serde_json::to_value(saved))
+    else {
+        return vec!["the settings could not be compared".into()];
+    };
+    ours.iter()
+        .filter(|(key, value)| saved.get(*key) != Some(value))
+        .map(|(key, value)| {
+            let theirs = saved.get(key).map_or("none".into(), ToString::to_string);
+            format!("{key}: the checkpoint's {theirs}, this run's {value}")
+        })
+        .collect()
 }
 
 /// The non-parametric learner (Zhang et al. 2018): f(X, b) = ρ(X, b), 0.5 where unseen.
@@ -256,6 +294,16 @@ impl Learner for CountLearner {
     fn model(&self) -> &dyn SuccessModel {
         &self.model
     }
+
+    /// The count model is its data: loading rebuilds it from `stats`.
+    fn load(&mut self, _dir: &Path, stats: &TransitionStats) -> Result<(), AgentError> {
+        self.model = NonParametric::from_stats(stats, self.epsilon).with_unseen(self.unseen);
+        Ok(())
+    }
+
+    fn resumable(&self) -> bool {
+        true
+    }
 }
 
 impl<T: Learner + ?Sized> Learner for Box<T> {
@@ -280,7 +328,11 @@ impl<T: Learner + ?Sized> Learner for Box<T> {
         (**self).save(dir)
     }
 
-    fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
-        (**self).load(dir)
+    fn load(&mut self, dir: &Path, stats: &TransitionStats) -> Result<(), AgentError> {
+        (**self).load(dir, stats)
+    }
+
+    fn resumable(&self) -> bool {
+        (**self).resumable()
     }
 }

@@ -44,6 +44,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod checkpoint;
 mod config;
 mod error;
 mod expert_data;
@@ -59,6 +60,7 @@ mod ppo_baseline;
 mod random_explore;
 mod rounds;
 
+pub use checkpoint::{EnvCall, Logged};
 pub use config::{AgentSection, AgentsConfig};
 pub use error::AgentError;
 pub use expert_data::ExpertConfig;
@@ -73,7 +75,7 @@ pub use learners::{
 };
 pub use mead::{
     DynMeadAgent, EvalEpisode, MAX_CONSECUTIVE_INTERRUPTIONS, MODEL_DIR, MeadAgent, MeadConfig,
-    PLANNERS, PlannerKind, RoundMetrics, RoundReport, RoundSeconds, TraceStep,
+    PLANNERS, PlannerKind, RoundMetrics, RoundReport, RoundSeconds, STATE_FILE, TraceStep,
 };
 pub use memory::{Corrected, EpisodeMemory};
 pub use ppo_baseline::{AbMdpLearningEnv, PPO_DIR, PpoAgent, PpoAgentConfig, PpoBaselineConfig};

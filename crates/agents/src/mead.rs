@@ -4,19 +4,20 @@
 use std::collections::BTreeSet;
 use std::time::Instant;
 
-use mead_abstraction::ConfigError;
-use mead_abstraction::rng::{ComponentRng, below, component_rng};
+use mead_abstraction::rng::{ComponentRng, RngState, below, component_rng};
 use mead_abstraction::{
     AbstractEnv, AbstractState, Attribute, Behaviour, Goal, Identity, SuccessModel, TransitionStats,
 };
+use mead_abstraction::{ConfigError, DEFAULT_RHO_EPSILON};
 use mead_planners::{DijkstraConfig, Plan, greedy_to_goal, plan_to_goal};
 use rand_chacha::rand_core::Rng as _;
 use serde::{Deserialize, Serialize};
 
 use std::path::Path;
 
+use crate::checkpoint::{EnvCall, Logged, read_json, write_json};
 use crate::explorer::{Explorer, ExplorerKind};
-use crate::learner::{FitSummary, Learner};
+use crate::learner::{FitSummary, Learner, accuracy};
 use crate::memory::EpisodeMemory;
 use crate::{AgentError, AgentKind, AgentsConfig, RoundAgent, learner_kind};
 
@@ -241,8 +242,8 @@ pub struct TraceStep {
 /// The MEAD agent over any Ab-MDP ([`AbstractEnv`]: an `AbMdp`, or the `Box<dyn AbstractEnv>`
 /// a task registry builds), with any [`Learner`] and exploration strategy.
 pub struct MeadAgent<A, L> {
-    explore: A,
-    eval: A,
+    explore: Logged<A>,
+    eval: Logged<A>,
     learner: L,
     explorer: Explorer,
     config: MeadConfig,
@@ -282,8 +283,8 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
         }
         Ok(Self {
             explorer: Explorer::new(&config.explorer, seed),
-            explore,
-            eval,
+            explore: Logged::new(explore),
+            eval: Logged::new(eval),
             learner,
             config,
             goal,
@@ -386,6 +387,53 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
         }
     }
 
+    /// Evaluates the current model without collecting or fitting (round 0 of a fine-tuning
+    /// run: the zero-shot point); no counter but the evaluation's moves. Its accuracy is the
+    /// model's on the data it holds (ε = 10⁻³).
+    pub fn evaluate_now(&mut self) -> Result<RoundReport, AgentError> {
+        let started = Instant::now();
+        let episodes = self.evaluate()?;
+        let fit = FitSummary {
+            steps: 0,
+            resets: 0,
+            accuracy: accuracy(self.learner.model(), &self.stats, DEFAULT_RHO_EPSILON),
+        };
+        let seconds = RoundSeconds {
+            evaluate: started.elapsed().as_secs_f64(),
+            ..RoundSeconds::default()
+        };
+        Ok(self.report(fit, episodes, seconds))
+    }
+
+    /// The agent's state, for a checkpoint.
+    fn state(&self) -> MeadState {
+        MeadState {
+            format: STATE_FORMAT.into(),
+            version: STATE_VERSION,
+            seed: self.seed,
+            round: self.round,
+            frames: self.frames,
+            eval_frames: self.eval_frames,
+            explore_episodes: self.explore_episodes,
+            interrupted_episodes: self.interrupted_episodes,
+            stats: self.stats.clone(),
+            discovered: self.discovered.iter().copied().collect(),
+            explore_seeds: RngState::of(&self.explore_seeds),
+            eval_seeds: RngState::of(&self.eval_seeds),
+            fallback: RngState::of(&self.fallback),
+            explorer: RngState::of(self.explorer.rng()),
+            explore_live: self.explore_live,
+            explore_log: ExploreLog {
+                transitions: self.explore_log.transitions.clone(),
+                discovered: self.explore_log.discovered.clone(),
+            },
+            explore_calls: self.explore.calls().to_vec(),
+            explore_state: self.explore.state().clone(),
+            eval_calls: self.eval.calls().to_vec(),
+            eval_state: self.eval.state().clone(),
+        }
+    }
+
     /// One round: collect `frames_per_round` frames, refit, evaluate.
     pub fn run_round(&mut self) -> Result<RoundReport, AgentError> {
         self.round += 1;
@@ -404,6 +452,16 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
             fit: (fitted - explored).as_secs_f64(),
             evaluate: fitted.elapsed().as_secs_f64(),
         };
+        Ok(self.report(fit, episodes, seconds))
+    }
+
+    /// The report of the round now ending.
+    fn report(
+        &self,
+        fit: FitSummary,
+        episodes: Vec<EvalEpisode>,
+        seconds: RoundSeconds,
+    ) -> RoundReport {
         let n = episodes.len().max(1) as f64;
         let metrics = RoundMetrics {
             round: self.round,
@@ -420,11 +478,11 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
             explore_episodes: self.explore_episodes,
             interrupted_episodes: self.interrupted_episodes,
         };
-        Ok(RoundReport {
+        RoundReport {
             metrics,
             episodes,
             seconds,
-        })
+        }
     }
 
     /// Explores until `budget` more frames are collected (finishing the abstract step that
@@ -632,7 +690,7 @@ impl<A: AbstractEnv, L: Learner> RoundAgent for MeadAgent<A, L> {
     }
 
     fn eval_abmdp(&self) -> &dyn AbstractEnv {
-        &self.eval
+        &*self.eval
     }
 
     fn world_model(&self) -> Option<&dyn SuccessModel> {
@@ -643,18 +701,143 @@ impl<A: AbstractEnv, L: Learner> RoundAgent for MeadAgent<A, L> {
         Some(&self.stats)
     }
 
-    /// Saves the fitted model into `dir/model/` (nothing for the count model).
+    /// Saves the agent into `dir`: [`STATE_FILE`] (data, counters, random streams and the
+    /// environments' call logs) and the fitted model in `dir/model/` (nothing for the count
+    /// model).
     fn save(&self, dir: &Path) -> Result<(), AgentError> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| AgentError::Checkpoint(format!("cannot create {}: {e}", dir.display())))?;
+        write_json(&dir.join(STATE_FILE), &self.state())?;
         self.learner.save(&dir.join(MODEL_DIR))
     }
 
+    /// Continues from what [`save`](RoundAgent::save) wrote into `dir`, for an agent built
+    /// with the same config, task and seed: the environments are replayed to where they were,
+    /// and the next round comes out as the uninterrupted run's.
     fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
-        self.learner.load(&dir.join(MODEL_DIR))
+        if self.round > 0 || !self.explore.calls().is_empty() || !self.eval.calls().is_empty() {
+            return Err(AgentError::Checkpoint(
+                "a checkpoint loads into a freshly built agent only".into(),
+            ));
+        }
+        let state: MeadState = read_json(&dir.join(STATE_FILE))?;
+        state.check(dir)?;
+        if state.seed != self.seed {
+            return Err(AgentError::Checkpoint(format!(
+                "{} is of seed {}, this agent's seed is {}",
+                dir.display(),
+                state.seed,
+                self.seed
+            )));
+        }
+        if state.interrupted_episodes > 0 {
+            return Err(AgentError::Checkpoint(format!(
+                "{} lost {} episodes to the environment, which a replay cannot repeat",
+                dir.display(),
+                state.interrupted_episodes
+            )));
+        }
+        self.learner.load(&dir.join(MODEL_DIR), &state.stats)?;
+        let rng = |r: &RngState| {
+            r.restore()
+                .map_err(|e| AgentError::Checkpoint(format!("{}: {e}", dir.display())))
+        };
+        self.explore_seeds = rng(&state.explore_seeds)?;
+        self.eval_seeds = rng(&state.eval_seeds)?;
+        self.fallback = rng(&state.fallback)?;
+        self.explorer.set_rng(rng(&state.explorer)?);
+        self.explore
+            .replay(&state.explore_calls, &state.explore_state, "exploration")?;
+        self.eval
+            .replay(&state.eval_calls, &state.eval_state, "evaluation")?;
+        self.stats = state.stats;
+        self.discovered = state.discovered.into_iter().collect();
+        self.explore_live = state.explore_live;
+        self.explore_log = state.explore_log;
+        self.frames = state.frames;
+        self.eval_frames = state.eval_frames;
+        self.explore_episodes = state.explore_episodes;
+        self.round = state.round;
+        Ok(())
+    }
+
+    fn resumable(&self) -> bool {
+        self.learner.resumable() && self.interrupted_episodes == 0
+    }
+
+    /// Starts from the data and the model a checkpoint of another task (or the same) holds:
+    /// the transitions and discoveries are kept, the model is loaded (it must have this
+    /// agent's shape); counters, random streams and environments stay fresh.
+    fn transfer(&mut self, dir: &Path) -> Result<(), AgentError> {
+        if self.round > 0 || self.frames > 0 {
+            return Err(AgentError::Checkpoint(
+                "a pre-trained checkpoint loads into a freshly built agent only".into(),
+            ));
+        }
+        let state: MeadState = read_json(&dir.join(STATE_FILE))?;
+        state.check(dir)?;
+        self.learner.load(&dir.join(MODEL_DIR), &state.stats)?;
+        self.stats = state.stats;
+        self.discovered = state.discovered.into_iter().collect();
+        Ok(())
+    }
+
+    fn evaluate_now(&mut self) -> Result<RoundReport, AgentError> {
+        MeadAgent::evaluate_now(self)
+    }
+}
+
+/// The agent's state file in a checkpoint folder.
+pub const STATE_FILE: &str = "agent.json";
+/// The format tag of [`STATE_FILE`].
+const STATE_FORMAT: &str = "mead-agent/mead";
+/// Its version.
+const STATE_VERSION: u32 = 1;
+
+/// The contents of [`STATE_FILE`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MeadState {
+    format: String,
+    version: u32,
+    seed: u64,
+    round: u32,
+    frames: u64,
+    eval_frames: u64,
+    explore_episodes: u64,
+    interrupted_episodes: u64,
+    stats: TransitionStats,
+    discovered: Vec<(Identity, Attribute, Attribute)>,
+    explore_seeds: RngState,
+    eval_seeds: RngState,
+    fallback: RngState,
+    explorer: RngState,
+    explore_live: bool,
+    explore_log: ExploreLog,
+    explore_calls: Vec<EnvCall>,
+    explore_state: AbstractState,
+    eval_calls: Vec<EnvCall>,
+    eval_state: AbstractState,
+}
+
+impl MeadState {
+    /// Checks the format tag and version.
+    fn check(&self, dir: &Path) -> Result<(), AgentError> {
+        if self.format != STATE_FORMAT || self.version != STATE_VERSION {
+            return Err(AgentError::Checkpoint(format!(
+                "{} holds {:?} version {}; this build reads {STATE_FORMAT:?} version {STATE_VERSION}",
+                dir.join(STATE_FILE).display(),
+                self.format,
+                self.version
+            )));
+        }
+        Ok(())
     }
 }
 
 /// What the live exploration episode added to the agent's data.
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct ExploreLog {
     /// (X, b, X′, success, frames) of every abstract step.
     transitions: Vec<(AbstractState, Behaviour, AbstractState, bool, u32)>,

@@ -34,9 +34,30 @@ pub trait RoundAgent {
         None
     }
 
-    /// Saves what the agent learned into sub-folders of the run folder `dir`.
+    /// Saves the agent into the folder `dir`: what it learned and, for a
+    /// [`resumable`](Self::resumable) agent, everything it needs to continue.
     fn save(&self, dir: &Path) -> Result<(), AgentError>;
 
-    /// Takes back what an earlier [`save`](Self::save) into `dir` holds.
+    /// Takes back what an earlier [`save`](Self::save) into `dir` holds (for a resumable
+    /// agent built with the same config, task and seed: its next round comes out as the
+    /// uninterrupted run's).
     fn load(&mut self, dir: &Path) -> Result<(), AgentError>;
+
+    /// Whether [`load`](Self::load) continues a run exactly where [`save`](Self::save) left
+    /// it (otherwise a resumed run replays its rounds).
+    fn resumable(&self) -> bool {
+        false
+    }
+
+    /// Starts this freshly built agent from what a checkpoint of a pre-training run holds
+    /// (another task, the same model shape): transfer.
+    fn transfer(&mut self, dir: &Path) -> Result<(), AgentError> {
+        let _ = dir;
+        Err(AgentError::NoTransfer)
+    }
+
+    /// Evaluates without learning first: round 0, the zero-shot point of a fine-tuning run.
+    fn evaluate_now(&mut self) -> Result<RoundReport, AgentError> {
+        Err(AgentError::NoTransfer)
+    }
 }

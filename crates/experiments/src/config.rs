@@ -42,6 +42,9 @@ pub struct ExperimentConfig {
     pub env: EnvConfig,
     /// The behaviours' low-level policies: scripted, or learned first.
     pub behaviours: BehavioursConfig,
+    /// Transfer: the pre-training stage this run fine-tunes from (none: from scratch).
+    #[serde(skip_serializing_if = "TransferSection::is_empty")]
+    pub transfer: TransferSection,
     /// The agent: which one, its schedule and its components.
     #[serde(skip)]
     pub agents: AgentsConfig,
@@ -57,8 +60,32 @@ impl Default for ExperimentConfig {
             output: OutputSection::default(),
             env: EnvConfig::default(),
             behaviours: BehavioursConfig::default(),
+            transfer: TransferSection::default(),
             agents: AgentsConfig::default(),
         }
+    }
+}
+
+/// `[transfer]`: fine-tune from a pre-training stage.
+///
+/// The stage is an experiment file of its own (its task, frames and agent); it is run once
+/// per seed into its own run folder (`runs/<its name>/<seed>/`), which every run naming the
+/// same file shares, and is never recomputed: a finished stage is reused, a stopped one
+/// continued, one with another config refused. This run then starts from the stage's last
+/// checkpoint (its transitions and model), evaluates it before any new data (round 0, the
+/// zero-shot point) and goes on learning on its own task.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TransferSection {
+    /// The pre-training experiment file (relative to this file).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pretrain: Option<PathBuf>,
+}
+
+impl TransferSection {
+    /// Whether it names no stage (a run from scratch).
+    pub fn is_empty(&self) -> bool {
+        self.pretrain.is_none()
     }
 }
 
@@ -153,7 +180,7 @@ fn read<T: serde::de::DeserializeOwned>(table: Table, origin: &str) -> Result<T,
 }
 
 /// A value's serialization as a table.
-fn table_of(value: &impl Serialize) -> Table {
+pub(crate) fn table_of(value: &impl Serialize) -> Table {
     match Value::try_from(value) {
         Ok(Value::Table(t)) => t,
         _ => unreachable!("a config serializes to a table"),
@@ -215,9 +242,13 @@ impl ExperimentConfig {
             merge(&mut table, parse_set(set)?);
             config = deserialize(&table, &format!("--set {set}"))?;
         }
-        for file in [&mut config.env.spawn_file, &mut config.env.recipes_file]
-            .into_iter()
-            .flatten()
+        for file in [
+            &mut config.env.spawn_file,
+            &mut config.env.recipes_file,
+            &mut config.transfer.pretrain,
+        ]
+        .into_iter()
+        .flatten()
         {
             if file.is_relative() {
                 *file = base.join(&*file);
@@ -271,6 +302,14 @@ impl ExperimentConfig {
             };
             ConfigError::new(key, e.to_string())
         })?;
+        if let Some(file) = &self.transfer.pretrain
+            && !file.is_file()
+        {
+            return Err(ConfigError::new(
+                "transfer.pretrain",
+                format!("{} is not a file", file.display()),
+            ));
+        }
         if self.env.behaviour_items == 2 && self.agents.agent.kind == "ppo" {
             return Err(ConfigError::new(
                 "env.behaviour_items",

@@ -27,6 +27,7 @@
 //! ```
 
 mod behaviours;
+mod checkpoint;
 mod config;
 mod error;
 mod folder;
@@ -45,7 +46,10 @@ pub use behaviours::{
     BEHAVIOUR_CURVE_FILE, BEHAVIOUR_CURVE_HEADER, BEHAVIOUR_EVENTS_FILE, BEHAVIOUR_KINDS_FILE,
     BEHAVIOUR_POLICY_DIR, BEHAVIOUR_SVG_FILE, learned_behaviours,
 };
-pub use config::{DEFAULTS, ExperimentConfig, OutputSection};
+pub use checkpoint::{
+    CHECKPOINT_DIR, CHECKPOINT_FILE, CheckpointHeader, config_hash, find_checkpoint, read_header,
+};
+pub use config::{DEFAULTS, ExperimentConfig, OutputSection, TransferSection};
 pub use error::ExperimentError;
 pub use folder::{
     CONFIG_FILE, DONE_FILE, EPISODES_FILE, EPISODES_HEADER, Existing, Found, GRAPH_FILE,

@@ -1,17 +1,19 @@
 //! Running one seed of an experiment into its run folder, and all seeds with their learning
 //! curve.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use mead_agents::{RoundAgent, RoundMetrics, build_agent};
+use mead_agents::{RoundAgent, RoundMetrics, RoundReport, build_agent};
 use mead_envs::{BehaviourSource, TaskOptions};
 use mead_low_level::BehaviourKind;
 
 use crate::ExperimentError;
 use crate::behaviours::learned_behaviours;
-use crate::config::ExperimentConfig;
-use crate::folder::{Existing, METRICS_FILE, RunFolder};
+use crate::checkpoint::{find_checkpoint, write_checkpoint};
+use crate::config::{ExperimentConfig, table_of};
+use crate::folder::{CONFIG_FILE, Existing, Found, METRICS_FILE, RunFolder};
 use crate::graph::write_world_graph;
 use crate::plot::{Curve, learning_curve_svg};
 use crate::provenance::Provenance;
@@ -65,6 +67,10 @@ pub fn run_seed(
     opts: &RunOptions,
 ) -> Result<(), ExperimentError> {
     let spec = mead_envs::resolve(&config.task, &config.env)?;
+    let pretrained = match &config.transfer.pretrain {
+        Some(file) => Some(pretrain_stage(config, file, seed, opts)?),
+        None => None,
+    };
     let open = || {
         RunFolder::open(
             &config.seed_dir(&opts.out, seed),
@@ -97,34 +103,196 @@ pub fn run_seed(
     if let Some(provenance) = &opts.provenance {
         folder.record_provenance(provenance)?;
     }
-    if !drive(config, seed, opts, &mut folder, agent.as_mut())? {
+    let written = written_rounds(&folder)?;
+    let zero_shot = start(
+        config,
+        seed,
+        &folder,
+        &written,
+        agent.as_mut(),
+        pretrained.as_deref(),
+    )?;
+    if !drive(
+        config,
+        seed,
+        opts,
+        &mut folder,
+        &written,
+        agent.as_mut(),
+        zero_shot,
+    )? {
         return Ok(());
     }
     write_world_graph(config, seed, &folder, agent.as_mut())?;
-    agent.save(folder.dir())?;
     folder.finish()?;
     Ok(())
 }
 
-/// Runs `agent`'s rounds until its budget is spent (true) or `opts.max_rounds` stopped it
-/// (false), appending each round to `folder` (or, on resume, checking it against the
-/// written one), with a progress line per round.
+/// Runs the pre-training stage `file` for `seed` unless its run folder holds it finished
+/// (continuing it if it stopped), and returns its last checkpoint, checked to fit `config`.
+fn pretrain_stage(
+    config: &ExperimentConfig,
+    file: &Path,
+    seed: u64,
+    opts: &RunOptions,
+) -> Result<PathBuf, ExperimentError> {
+    let stage = ExperimentConfig::load(file, &[])?;
+    if stage.transfer.pretrain.is_some() {
+        return Err(ExperimentError::Exists(format!(
+            "{}: a pre-training stage fine-tunes from nothing itself (its [transfer] pretrain is set)",
+            file.display()
+        )));
+    }
+    check_stage(config, &stage, file)?;
+    let dir = stage.seed_dir(&opts.out, seed);
+    if RunFolder::inspect(&dir)? != Found::Done {
+        if opts.progress {
+            eprintln!(
+                "[{} seed {seed}] pre-training stage {} into {}",
+                config.name,
+                file.display(),
+                dir.display()
+            );
+        }
+        let stage_opts = RunOptions {
+            existing: Existing::Resume,
+            max_rounds: None,
+            ..opts.clone()
+        };
+        run_seed(&stage, seed, &stage_opts)?;
+    }
+    let path = dir.join(CONFIG_FILE);
+    let on_disk = std::fs::read_to_string(&path).map_err(|e| ExperimentError::io(&path, e))?;
+    if on_disk != stage.to_toml() {
+        return Err(ExperimentError::Exists(format!(
+            "{} holds a pre-training run with another config than {} resolves to; \
+             rename one of them (the stage is never recomputed over an earlier run)",
+            dir.display(),
+            file.display()
+        )));
+    }
+    let Some((checkpoint, header)) = find_checkpoint(&dir)? else {
+        return Err(ExperimentError::Exists(format!(
+            "{} is finished but keeps no checkpoint (it predates them); run the stage again \
+             with --restart",
+            dir.display()
+        )));
+    };
+    header.check_transfer(&checkpoint, config)?;
+    Ok(checkpoint)
+}
+
+/// Checks, before anything runs, that the pre-training stage `stage` (from `file`) trains
+/// the agent and model `config` fine-tunes: the same agent kind, success model and
+/// `[model]` settings; the error names the keys and both values.
+fn check_stage(
+    config: &ExperimentConfig,
+    stage: &ExperimentConfig,
+    file: &Path,
+) -> Result<(), ExperimentError> {
+    let (ours, theirs) = (&config.agents, &stage.agents);
+    let mut differs = Vec::new();
+    for (key, a, b) in [
+        ("agent.kind", &ours.agent.kind, &theirs.agent.kind),
+        ("agent.model", &ours.agent.model, &theirs.agent.model),
+    ] {
+        if a != b {
+            differs.push(format!("{key}: the stage's {b:?}, this run's {a:?}"));
+        }
+    }
+    let (a, b) = (table_of(&ours.model), table_of(&theirs.model));
+    for (key, value) in &a {
+        if b.get(key) != Some(value) {
+            let stage_value = b.get(key).map_or("none".into(), ToString::to_string);
+            differs.push(format!(
+                "model.{key}: the stage's {stage_value}, this run's {value}"
+            ));
+        }
+    }
+    if differs.is_empty() {
+        return Ok(());
+    }
+    Err(ExperimentError::Exists(format!(
+        "{}: the pre-training stage {} trains another model than this run fine-tunes: {}",
+        config.name,
+        file.display(),
+        differs.join("; ")
+    )))
+}
+
+/// The metric lines already in `folder`, by round.
+fn written_rounds(folder: &RunFolder) -> Result<BTreeMap<u32, String>, ExperimentError> {
+    let mut written = BTreeMap::new();
+    for line in &folder.written {
+        let m: MetricsLine = serde_json::from_str(line).map_err(|e| ExperimentError::Results {
+            path: folder.dir().join(METRICS_FILE),
+            message: e.to_string(),
+        })?;
+        written.insert(m.round, line.clone());
+    }
+    Ok(written)
+}
+
+/// Brings the freshly built `agent` to where its rounds start: a resumed run's checkpoint
+/// when the agent can continue from one and the checkpoint's round is written (the rounds
+/// after it are then replayed and checked), otherwise, for a fine-tuning run, the
+/// pre-trained checkpoint. Returns whether the zero-shot round 0 is still to be played.
+fn start(
+    config: &ExperimentConfig,
+    seed: u64,
+    folder: &RunFolder,
+    written: &BTreeMap<u32, String>,
+    agent: &mut dyn RoundAgent,
+    pretrained: Option<&Path>,
+) -> Result<bool, ExperimentError> {
+    if agent.resumable()
+        && let Some((dir, header)) = find_checkpoint(folder.dir())?
+        && header.resumable
+        && written.contains_key(&header.round)
+    {
+        header.check_same_run(&dir, config, seed)?;
+        agent.load(&dir)?;
+        return Ok(false);
+    }
+    match pretrained {
+        Some(dir) => {
+            agent.transfer(dir)?;
+            Ok(true)
+        }
+        None => Ok(false),
+    }
+}
+
+/// Runs `agent`'s rounds (after the zero-shot round 0 when `zero_shot`) until its budget is
+/// spent (true) or `opts.max_rounds` stopped it (false), appending each round to `folder`
+/// (or, on resume, checking it against the written one) and checkpointing after it, with a
+/// progress line per round.
 fn drive(
     config: &ExperimentConfig,
     seed: u64,
     opts: &RunOptions,
     folder: &mut RunFolder,
+    written: &BTreeMap<u32, String>,
     agent: &mut dyn RoundAgent,
+    zero_shot: bool,
 ) -> Result<bool, ExperimentError> {
-    let rounds = config
-        .agents
-        .agent
-        .total_frames
-        .div_ceil(config.agents.agent.frames_per_round);
-    let mut done = 0;
     let started = Instant::now();
-    let written = folder.written.clone();
-    let dir = folder.dir().to_path_buf();
+    if zero_shot {
+        let round_start = Instant::now();
+        let report = agent.evaluate_now()?;
+        record(
+            config,
+            seed,
+            opts,
+            folder,
+            agent,
+            written,
+            report,
+            round_start,
+            started,
+        )?;
+    }
+    let mut done = 0;
     while !agent.finished() {
         if opts.max_rounds.is_some_and(|max| done >= max) {
             return Ok(false);
@@ -132,69 +300,104 @@ fn drive(
         done += 1;
         let round_start = Instant::now();
         let report = agent.run_round()?;
-        let line = serde_json::to_string(&report.metrics).expect("metrics serialize");
-        let m = &report.metrics;
-        let r = m.round as usize;
-        if let Some(old) = written.get(r - 1) {
-            if *old != line {
-                let lost = serde_json::from_str::<MetricsLine>(old)
-                    .is_ok_and(|m| m.interrupted_episodes > 0);
-                let why = if lost {
-                    " (the first run lost episodes to the environment, so its rounds cannot be \
-                     replayed exactly; start over with --restart)"
-                } else {
-                    ""
-                };
-                return Err(ExperimentError::Resume(format!(
-                    "{}: round {r} came out differently on resume{why}:\n  written: {old}\n  now:     {line}",
-                    dir.display()
-                )));
-            }
-        } else {
-            let t = &report.seconds;
-            let timing = TimingLine {
-                round: m.round,
-                round_seconds: round_start.elapsed().as_secs_f64(),
-                wall_seconds: started.elapsed().as_secs_f64(),
-                explore_seconds: t.explore,
-                fit_seconds: t.fit,
-                eval_seconds: t.evaluate,
-            }
-            .to_json();
-            let mut rows = String::new();
-            for (i, e) in report.episodes.iter().enumerate() {
-                rows.push_str(&format!(
-                    "{},{},{},{},{},{},{},{},{}\n",
-                    m.round,
-                    m.frames,
-                    i,
-                    e.seed,
-                    e.success,
-                    e.ret,
-                    e.frames,
-                    e.abstract_steps,
-                    e.unplanned_steps
-                ));
-            }
-            folder.append_round(&line, &timing, &rows)?;
-        }
-        if opts.progress {
-            eprintln!(
-                "[{} seed {seed}] {} round {}/{rounds} frames {}/{} success {:.2} accuracy {:.3} fit {} steps, {:.1}s",
-                config.name,
-                bar(m.frames, config.agents.agent.total_frames),
-                m.round,
-                m.frames,
-                config.agents.agent.total_frames,
-                m.eval_success,
-                m.model_accuracy,
-                m.fit_steps,
-                round_start.elapsed().as_secs_f64()
-            );
-        }
-        tracing::info!(name = %config.name, seed, round = m.round, frames = m.frames, success = m.eval_success, "round done");
+        record(
+            config,
+            seed,
+            opts,
+            folder,
+            agent,
+            written,
+            report,
+            round_start,
+            started,
+        )?;
     }
     Ok(true)
+}
+
+/// Appends `report`'s round to `folder` (on resume, checks it against the written line of
+/// its round instead), checkpoints the agent after it, and prints its progress line.
+#[allow(clippy::too_many_arguments)]
+fn record(
+    config: &ExperimentConfig,
+    seed: u64,
+    opts: &RunOptions,
+    folder: &mut RunFolder,
+    agent: &dyn RoundAgent,
+    written: &BTreeMap<u32, String>,
+    report: RoundReport,
+    round_start: Instant,
+    started: Instant,
+) -> Result<(), ExperimentError> {
+    let rounds = config
+        .agents
+        .agent
+        .total_frames
+        .div_ceil(config.agents.agent.frames_per_round);
+    let dir = folder.dir().to_path_buf();
+    let line = serde_json::to_string(&report.metrics).expect("metrics serialize");
+    let m = &report.metrics;
+    if let Some(old) = written.get(&m.round) {
+        if *old != line {
+            let lost =
+                serde_json::from_str::<MetricsLine>(old).is_ok_and(|m| m.interrupted_episodes > 0);
+            let why = if lost {
+                " (the first run lost episodes to the environment, so its rounds cannot be \
+                     replayed exactly; start over with --restart)"
+            } else {
+                ""
+            };
+            return Err(ExperimentError::Resume(format!(
+                "{}: round {} came out differently on resume{why}:\n  written: {old}\n  now:     {line}",
+                dir.display(),
+                m.round
+            )));
+        }
+    } else {
+        let t = &report.seconds;
+        let timing = TimingLine {
+            round: m.round,
+            round_seconds: round_start.elapsed().as_secs_f64(),
+            wall_seconds: started.elapsed().as_secs_f64(),
+            explore_seconds: t.explore,
+            fit_seconds: t.fit,
+            eval_seconds: t.evaluate,
+        }
+        .to_json();
+        let mut rows = String::new();
+        for (i, e) in report.episodes.iter().enumerate() {
+            rows.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{}\n",
+                m.round,
+                m.frames,
+                i,
+                e.seed,
+                e.success,
+                e.ret,
+                e.frames,
+                e.abstract_steps,
+                e.unplanned_steps
+            ));
+        }
+        folder.append_round(&line, &timing, &rows)?;
+    }
+    write_checkpoint(&dir, config, seed, m.round, m.frames, agent)?;
+    if opts.progress {
+        eprintln!(
+            "[{} seed {seed}] {} round {}/{rounds} frames {}/{} success {:.2} accuracy {:.3} fit {} steps, {:.1}s",
+            config.name,
+            bar(m.frames, config.agents.agent.total_frames),
+            m.round,
+            m.frames,
+            config.agents.agent.total_frames,
+            m.eval_success,
+            m.model_accuracy,
+            m.fit_steps,
+            round_start.elapsed().as_secs_f64()
+        );
+    }
+    tracing::info!(name = %config.name, seed, round = m.round, frames = m.frames, success = m.eval_success, "round done");
+    Ok(())
 }
 
 fn bar(done: u64, total: u64) -> String {

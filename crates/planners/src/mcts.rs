@@ -156,6 +156,16 @@ impl Mcts {
         &self.config
     }
 
+    /// The search's random stream (for a checkpoint).
+    pub fn rng(&self) -> &ComponentRng {
+        &self.rng
+    }
+
+    /// Replaces the search's random stream (restoring a checkpoint).
+    pub fn set_rng(&mut self, rng: ComponentRng) {
+        self.rng = rng;
+    }
+
     /// The behaviour to explore with from `state`; `None` only when there are no candidates.
     pub fn choose(
         &mut self,
