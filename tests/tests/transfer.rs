@@ -61,9 +61,14 @@ fn fine_tuning_starts_from_the_shared_stage_with_a_zero_shot_round() {
     let dir = temp("files");
     let out = dir.join("runs");
     let potion = files(&dir, 600, "levitate-potion", MODEL);
-    run_seed(&potion, 0, &options(&out)).unwrap();
+    // The stage run on its own first, one seed a process (as `cargo xtask experiment` runs
+    // it: its config says `seeds = [0]`).
+    let alone = ExperimentConfig::load(&dir.join("stage.toml"), &["seeds=[0]".into()]).unwrap();
+    run_seed(&alone, 0, &options(&out)).unwrap();
     let stage = out.join("stage/0");
     assert!(stage.join(DONE_FILE).exists());
+    let timing = std::fs::read_to_string(stage.join(TIMING_FILE)).unwrap();
+    run_seed(&potion, 0, &options(&out)).unwrap();
     let pre = metrics(&stage);
     let fine = metrics(&out.join("to-levitate-potion/0"));
     assert_eq!(fine.len(), 3, "round 0 and two rounds of 300 frames");
@@ -76,8 +81,7 @@ fn fine_tuning_starts_from_the_shared_stage_with_a_zero_shot_round() {
         (last.transitions, last.pairs)
     );
     assert!(fine[1].transitions > zero.transitions && fine[1].frames >= 300);
-    // A second target shares the stage: it is not run again (its wall-clock times stay).
-    let timing = std::fs::read_to_string(stage.join(TIMING_FILE)).unwrap();
+    // Both targets share the stage: it is not run again (its wall-clock times stay).
     let metrics_before = std::fs::read_to_string(stage.join(METRICS_FILE)).unwrap();
     let wand = files(&dir, 600, "freeze-wand", MODEL);
     run_seed(&wand, 0, &options(&out)).unwrap();

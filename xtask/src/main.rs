@@ -13,7 +13,9 @@
 //! - `measure-real [--episodes N] [--bolt-trials N] [--resets N] [--groups G] [--out PATH]`:
 //!   re-measures the real game's numbers of the lite port's parity table into its data file.
 //! - `report <runs/name> ... [--cut] [--markdown]`: final success (mean ± 95% CI, each
-//!   seed's last round), frames to 0.8 and 0.9, and the commit each experiment ran.
+//!   seed's last round), frames to 0.8 and 0.9, and the commit each experiment ran;
+//!   `report --transfer <fine>=<scratch> ...`: zero-shot, final success and frames to 0.8
+//!   of fine-tuning runs beside the same tasks from scratch, and a chart of each pair.
 //! - `bench mead [--run-frames N] [--data-frames N] [--steps N]`: MEAD's costs with the
 //!   paper's settings (optimizer steps/s and GFLOP/s against the same-run GEMM ceiling,
 //!   planner decisions/s, compiled vs burn inference, one 50k-frame run and its shares of
@@ -36,7 +38,7 @@ mod setup_minihack;
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
 
@@ -47,8 +49,13 @@ commands:
              [--out runs] [--jobs N]
       MEAD on a task: one process per seed into runs/<name>/<seed>/ (config.toml,
       metrics.jsonl, timing.jsonl, episodes.csv, world_graph.dot), then
-      runs/<name>/learning_curve.svg. An existing run folder is refused unless --resume
-      (replay and continue) or --restart (delete and rerun). Logs: RUST_LOG=info.
+      runs/<name>/learning_curve.svg; after every round the run's checkpoint/ (its data,
+      model and random streams). An existing run folder is refused unless --resume (go on
+      from its checkpoint, or replay its rounds where there is none, and continue) or
+      --restart (delete and rerun). A config with [transfer] pretrain = <stage.toml> first
+      runs that stage into runs/<stage name>/<seed>/ (once; shared, reused, never
+      overwritten) and fine-tunes from its last checkpoint, round 0 being the zero-shot
+      evaluation. Logs: RUST_LOG=info.
   matrix <matrix.toml> [--jobs N] [--out runs] [--set key=value ...] [--smoke] [--cell I]
          [--emit slurm|github] [--list] [--report]
       an ablation matrix (configs/matrix/): a base experiment × named axes of overrides,
@@ -75,6 +82,10 @@ commands:
       number of rounds it took); an experiment with an unfinished seed is refused unless
       --cut (every curve cut to the shortest seed, marked cut); --markdown prints docs-ready
       rows
+  report --transfer <runs/fine-tuned>=<runs/from-scratch> [...] [--cut]
+      transfer experiments (configs/transfer/): per pair, the zero-shot success (the
+      fine-tuning runs' round 0), final success and frames to 0.8 from scratch and
+      fine-tuned, as a Markdown table, and <runs/fine-tuned>/transfer.svg with both curves
   bench mead [--run-frames N] [--data-frames N] [--steps N]
       MEAD's costs on Freeze-Wand with the settings of configs/defaults.toml: optimizer
       steps/s, the step's counted GFLOP/s against plain matmuls of its shapes timed in the
@@ -97,19 +108,38 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
-/// `report <runs/name> ... [--cut] [--markdown]`.
+/// `report <runs/name> ... [--cut] [--markdown]`, or `report --transfer <fine>=<scratch> ...`.
 fn report(args: &[&str]) -> Result<()> {
     let cut = args.contains(&"--cut");
     let markdown = args.contains(&"--markdown");
+    let transfer = args.contains(&"--transfer");
     if let Some(flag) = args
         .iter()
-        .find(|a| a.starts_with("--") && !matches!(**a, "--cut" | "--markdown"))
+        .find(|a| a.starts_with("--") && !matches!(**a, "--cut" | "--markdown" | "--transfer"))
     {
-        bail!("unknown option {flag:?} for `report` (known: --cut, --markdown)");
+        bail!("unknown option {flag:?} for `report` (known: --cut, --markdown, --transfer)");
     }
     let dirs: Vec<&&str> = args.iter().filter(|a| !a.starts_with("--")).collect();
     if dirs.is_empty() {
-        bail!("usage: cargo xtask report <runs/name> [<runs/name> ...] [--cut] [--markdown]");
+        bail!(
+            "usage: cargo xtask report <runs/name> [<runs/name> ...] [--cut] [--markdown]\n       \
+             cargo xtask report --transfer <runs/fine-tuned>=<runs/from-scratch> [...] [--cut]"
+        );
+    }
+    if transfer {
+        let mut rows = Vec::new();
+        for pair in dirs {
+            let Some((fine, scratch)) = pair.split_once('=') else {
+                bail!("--transfer takes <runs/fine-tuned>=<runs/from-scratch> pairs, not {pair:?}");
+            };
+            let (fine, scratch) = (Path::new(fine), Path::new(scratch));
+            let row = mead_experiments::summarize_transfer(fine, scratch, cut)?;
+            let svg = mead_experiments::write_transfer_svg(fine, scratch, &row)?;
+            eprintln!("{}: {}", row.fine.name, svg.display());
+            rows.push(row);
+        }
+        print!("{}", mead_experiments::transfer_table(&rows));
+        return Ok(());
     }
     let summaries = dirs
         .iter()

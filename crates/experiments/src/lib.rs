@@ -41,6 +41,7 @@ mod report;
 mod run;
 mod tensorboard;
 mod timing;
+mod transfer_report;
 
 pub use behaviours::{
     BEHAVIOUR_CURVE_FILE, BEHAVIOUR_CURVE_HEADER, BEHAVIOUR_EVENTS_FILE, BEHAVIOUR_KINDS_FILE,
@@ -61,7 +62,7 @@ pub use matrix_report::{
     CellSummary, matrix_report_markdown, summarize_matrix, write_matrix_report,
 };
 pub use mead_agents::{MODEL_DIR, PPO_DIR};
-pub use plot::{Curve, comparison_svg, learning_curve_svg, mean_and_ci};
+pub use plot::{Curve, comparison_svg, learning_curve_svg, mean_and_ci, transfer_svg};
 pub use provenance::{PROVENANCE_FILE, Provenance, read_provenance};
 pub use report::{Summary, report_markdown, report_table, summarize};
 pub use run::{
@@ -69,3 +70,6 @@ pub use run::{
 };
 pub use tensorboard::{EventFile, TENSORBOARD_FILE, write_event_file};
 pub use timing::{TimingLine, read_timing};
+pub use transfer_report::{
+    TRANSFER_SVG_FILE, TransferSummary, summarize_transfer, transfer_table, write_transfer_svg,
+};

@@ -191,6 +191,34 @@ const PALETTE: [&str; 10] = [
 /// The SVG comparing several experiments, titled `title`: per series (a label and its seeds'
 /// curves), the mean over its seeds and the 95% band, with a legend.
 pub fn comparison_svg(title: &str, series: &[(String, Vec<Curve>)]) -> String {
+    comparison_with(title, series, |_| String::new())
+}
+
+/// The SVG of a transfer experiment: the from-scratch and the fine-tuned curves (mean and
+/// 95% band over seeds), the fine-tuned run's zero-shot success at frame 0 marked with a dot
+/// and its value.
+pub fn transfer_svg(title: &str, scratch: &[Curve], fine: &[Curve], zero_shot: f64) -> String {
+    let series = [
+        ("from scratch".to_owned(), scratch.to_vec()),
+        ("pre-trained, fine-tuned".to_owned(), fine.to_vec()),
+    ];
+    comparison_with(title, &series, |frame| {
+        let (x, y) = (frame.sx(0.0), frame.sy(zero_shot));
+        format!(
+            "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"5\" fill=\"{}\"/><text x=\"{:.1}\" y=\"{:.1}\">zero-shot {zero_shot:.2}</text>\n",
+            PALETTE[1],
+            x + 8.0,
+            y - 6.0
+        )
+    })
+}
+
+/// [`comparison_svg`], with `extra` drawn over the lines (before the legend).
+fn comparison_with(
+    title: &str,
+    series: &[(String, Vec<Curve>)],
+    extra: impl Fn(&Frame) -> String,
+) -> String {
     let frame = Frame::new(series.iter().flat_map(|(_, curves)| curves));
     let mut s = frame.open(title);
     // Fainter bands when many overlap.
@@ -198,6 +226,7 @@ pub fn comparison_svg(title: &str, series: &[(String, Vec<Curve>)]) -> String {
     for (i, (_, curves)) in series.iter().enumerate() {
         s.push_str(&frame.mean_and_band(curves, PALETTE[i % PALETTE.len()], opacity));
     }
+    s.push_str(&extra(&frame));
     // The legend, on a white ground over the lines, bottom left.
     let rows = series.len() as f64;
     let _ = writeln!(

@@ -136,7 +136,9 @@ fn pretrain_stage(
     seed: u64,
     opts: &RunOptions,
 ) -> Result<PathBuf, ExperimentError> {
-    let stage = ExperimentConfig::load(file, &[])?;
+    let mut stage = ExperimentConfig::load(file, &[])?;
+    // Its run folder holds one seed, as every seed's run folder does.
+    stage.seeds = vec![seed];
     if stage.transfer.pretrain.is_some() {
         return Err(ExperimentError::Exists(format!(
             "{}: a pre-training stage fine-tunes from nothing itself (its [transfer] pretrain is set)",
