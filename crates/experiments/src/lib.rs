@@ -10,8 +10,13 @@
 //! deterministic line per round), `timing.jsonl` (wall-clock), `episodes.csv` (every evaluation
 //! episode), `events.out.tfevents.mead` (the same rounds for TensorBoard) and, at the end, the
 //! learned `world_graph.dot`. Rounds are appended and flushed as they finish, so a killed run
-//! loses nothing written; an existing folder is refused, resumed (the written rounds are replayed
-//! and must come out the same) or restarted, never silently overwritten. [`write_learning_curve`]
+//! loses nothing written, and after each the agent is checkpointed into `checkpoint/`
+//! ([`CheckpointHeader`]); an existing folder is refused, resumed (from its checkpoint where the
+//! agent can continue from one, otherwise by replaying the written rounds, which must come out the
+//! same) or restarted, never silently overwritten. A config's `[transfer] pretrain`
+//! ([`TransferSection`]) names a pre-training experiment: it runs once per seed into its own
+//! folder, shared by every run naming it, and the run fine-tunes from its last checkpoint, its
+//! round 0 the zero-shot evaluation ([`summarize_transfer`] compares it with a run from scratch). [`write_learning_curve`]
 //! draws the seeds' evaluation success with a 95% confidence band. A [`Matrix`] (a base experiment
 //! × named axes of `--set` overrides) expands into cells, each an experiment of its own in
 //! `runs/<matrix>/<cell>/`, and [`write_matrix_report`] tables and charts them side by side.
