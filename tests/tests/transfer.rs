@@ -122,3 +122,48 @@ fn a_stage_that_trains_another_model_is_refused_before_anything_runs() {
     assert!(!out.exists(), "nothing is written");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_ppo_baseline_fine_tunes_from_its_pre_trained_network() {
+    let dir = temp("ppo");
+    let out = dir.join("runs");
+    let ppo = "[ppo]\nnum_envs = 2\nidentity_dim = 8\n[ppo.learner]\nn_steps = 32\n\
+               n_minibatches = 2\nn_epochs = 2\n[ppo.learner.network.set_attention]\n\
+               d_model = 16\nheads = 2\nlayers = 1\nff_dim = 32\n";
+    std::fs::write(
+        dir.join("stage.toml"),
+        format!(
+            "name = \"ppo-stage\"\ntask = \"minihack/sandbox\"\n[agent]\nkind = \"ppo\"\n\
+             total_frames = 1500\nframes_per_round = 1500\neval_episodes = 3\n{ppo}"
+        ),
+    )
+    .unwrap();
+    let target = |name: &str, ppo: &str| {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(
+            &path,
+            format!(
+                "name = \"{name}\"\ntask = \"minihack/freeze-wand\"\n[agent]\nkind = \"ppo\"\n\
+                 total_frames = 1500\nframes_per_round = 1500\neval_episodes = 3\n\
+                 [transfer]\npretrain = \"stage.toml\"\n{ppo}"
+            ),
+        )
+        .unwrap();
+        ExperimentConfig::load(&path, &[]).unwrap()
+    };
+    run_seed(&target("ppo-fine", ppo), 0, &options(&out)).unwrap();
+    assert!(out.join("ppo-stage/0").join(DONE_FILE).exists());
+    let fine = metrics(&out.join("ppo-fine/0"));
+    assert_eq!((fine[0].round, fine[0].frames), (0, 0));
+    assert_eq!(fine.len(), 2);
+    // A network of another width is refused, naming the key, before anything runs.
+    let wider = ppo
+        .replace("d_model = 16", "d_model = 32")
+        .replace("ff_dim = 32", "ff_dim = 64");
+    let err = run_seed(&target("ppo-wider", &wider), 0, &options(&out))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("ppo.learner"), "{err}");
+    assert!(!out.join("ppo-wider").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -523,6 +523,24 @@ impl<A: AbstractEnv> RoundAgent for PpoAgent<A> {
         Ok(())
     }
 
+    /// Starts from the policy and value of a pre-training run's checkpoint (the paper's PPO
+    /// transfer): the network is carried over; the optimizer, counters and environments stay
+    /// fresh.
+    fn transfer(&mut self, dir: &Path) -> Result<(), AgentError> {
+        if self.round > 0 {
+            return Err(AgentError::Checkpoint(
+                "a pre-trained checkpoint loads into a freshly built agent only".into(),
+            ));
+        }
+        Ok(self.ppo.load_network(dir.join(PPO_DIR))?)
+    }
+
+    fn evaluate_now(&mut self) -> Result<RoundReport, AgentError> {
+        let started = std::time::Instant::now();
+        let episodes = self.evaluate()?;
+        Ok(self.report(0, episodes, started, started))
+    }
+
     /// One round: PPO updates until `frames_per_round` more frames (or the total) are
     /// trained on, then `eval_episodes` evaluation episodes.
     ///
@@ -548,6 +566,14 @@ impl<A: AbstractEnv> RoundAgent for PpoAgent<A> {
             );
         }
         let trained = std::time::Instant::now();
+        let episodes = self.evaluate()?;
+        Ok(self.report(fit_steps, episodes, started, trained))
+    }
+}
+
+impl<A: AbstractEnv> PpoAgent<A> {
+    /// The evaluation episodes of a round.
+    fn evaluate(&mut self) -> Result<Vec<EvalEpisode>, AgentError> {
         let mut episodes = Vec::with_capacity(self.config.eval_episodes);
         for _ in 0..self.config.eval_episodes {
             let seed = self.eval_seeds.next_u64();
@@ -555,6 +581,18 @@ impl<A: AbstractEnv> RoundAgent for PpoAgent<A> {
             self.eval_frames += u64::from(ep.frames);
             episodes.push(ep);
         }
+        Ok(episodes)
+    }
+
+    /// The report of the round now ending: `fit_steps` gradient steps, training from
+    /// `started` to `trained`, then `episodes`.
+    fn report(
+        &self,
+        fit_steps: u64,
+        episodes: Vec<EvalEpisode>,
+        started: std::time::Instant,
+        trained: std::time::Instant,
+    ) -> RoundReport {
         let n = episodes.len().max(1) as f64;
         let envs = self.train.envs();
         let discovered: BTreeSet<_> = envs.iter().flat_map(|e| e.discovered().iter()).collect();
@@ -579,11 +617,11 @@ impl<A: AbstractEnv> RoundAgent for PpoAgent<A> {
             fit: (trained - started).as_secs_f64(),
             evaluate: trained.elapsed().as_secs_f64(),
         };
-        Ok(RoundReport {
+        RoundReport {
             metrics,
             episodes,
             seconds,
-        })
+        }
     }
 }
 

@@ -186,7 +186,8 @@ fn pretrain_stage(
 
 /// Checks, before anything runs, that the pre-training stage `stage` (from `file`) trains
 /// the agent and model `config` fine-tunes: the same agent kind, success model and
-/// `[model]` settings; the error names the keys and both values.
+/// `[model]` settings (`[ppo]` for the PPO baseline); the error names the keys and both
+/// values.
 fn check_stage(
     config: &ExperimentConfig,
     stage: &ExperimentConfig,
@@ -202,12 +203,18 @@ fn check_stage(
             differs.push(format!("{key}: the stage's {b:?}, this run's {a:?}"));
         }
     }
-    let (a, b) = (table_of(&ours.model), table_of(&theirs.model));
+    // The sections that shape the learned model (the other's keys are ignored: `[ppo]` is
+    // the PPO baseline's network and learner, `[model]` MEAD's).
+    let (section, a, b) = if ours.agent.kind == "ppo" {
+        ("ppo", table_of(&ours.ppo), table_of(&theirs.ppo))
+    } else {
+        ("model", table_of(&ours.model), table_of(&theirs.model))
+    };
     for (key, value) in &a {
         if b.get(key) != Some(value) {
             let stage_value = b.get(key).map_or("none".into(), ToString::to_string);
             differs.push(format!(
-                "model.{key}: the stage's {stage_value}, this run's {value}"
+                "{section}.{key}: the stage's {stage_value}, this run's {value}"
             ));
         }
     }

@@ -108,6 +108,28 @@ impl Ppo {
         ppo.set_counters(saved.updates, saved.env_steps);
         Ok(ppo)
     }
+
+    /// Takes the network (policy and value) of the learner saved in `dir`, keeping this
+    /// learner's config, optimizer and counters: transfer. The saved network must have this
+    /// one's observation size and number of actions.
+    pub fn load_network(&mut self, dir: impl AsRef<Path>) -> Result<(), PpoError> {
+        let saved = Self::load(dir.as_ref(), self.seed())?;
+        let (theirs, ours) = (
+            (saved.obs_dim(), saved.num_actions()),
+            (self.obs_dim(), self.num_actions()),
+        );
+        if theirs != ours {
+            return Err(format_error(
+                &dir.as_ref().join(PPO_FILE),
+                format!(
+                    "its network sees {} inputs and {} actions, this learner's {} and {}",
+                    theirs.0, theirs.1, ours.0, ours.1
+                ),
+            ));
+        }
+        self.set_net(saved.net().clone());
+        Ok(())
+    }
 }
 
 fn format_error(path: &Path, reason: String) -> PpoError {
@@ -170,6 +192,30 @@ mod tests {
         assert_ne!(
             fresh.evaluate(&obs, &masks).unwrap(),
             ppo.evaluate(&obs, &masks).unwrap()
+        );
+    }
+
+    #[test]
+    fn a_transferred_network_acts_as_the_saved_one_and_keeps_its_own_counters() {
+        let scratch = Scratch::new("transfer");
+        let mut ppo = Ppo::new(config(), 1, 2, 3).unwrap();
+        let mut env = SyncVecEnv::from_fn(4, 1, |_| ObsActionReward::default());
+        ppo.train(&mut env, 64, |_| {}).unwrap();
+        ppo.save(&scratch.0).unwrap();
+        let mut fresh = Ppo::new(config(), 1, 2, 5).unwrap();
+        fresh.load_network(&scratch.0).unwrap();
+        let obs = [1.0f32, -1.0, 0.5];
+        let masks = [true, true, true, true, false, true];
+        assert_eq!(
+            fresh.evaluate(&obs, &masks).unwrap(),
+            ppo.evaluate(&obs, &masks).unwrap()
+        );
+        assert_eq!((fresh.updates(), fresh.env_steps()), (0, 0));
+        let mut other = Ppo::new(config(), 2, 2, 5).unwrap();
+        let err = other.load_network(&scratch.0).unwrap_err().to_string();
+        assert!(
+            err.contains("1 inputs") && err.contains("learner's 2"),
+            "{err}"
         );
     }
 
