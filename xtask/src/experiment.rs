@@ -1,6 +1,6 @@
 //! `cargo xtask experiment <config.toml> [--seeds 0,1,2] [--set key=value ...]
-//! [--resume | --restart] [--out runs] [--jobs N]`: one process per seed, then the learning
-//! curve across seeds and a summary.
+//! [--resume | --restart] [--out runs] [--jobs N] [--max-rounds N]`: one process per seed, then
+//! the learning curve across seeds and a summary.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
@@ -26,6 +26,9 @@ pub struct Options {
     pub out: PathBuf,
     /// Seeds run at the same time.
     pub jobs: usize,
+    /// `--max-rounds`: each seed stops after this many rounds in this call (its folder stays
+    /// resumable; a fine-tuning run's round 0 is not counted, so 0 plays only it).
+    pub max_rounds: Option<u32>,
 }
 
 impl Options {
@@ -40,6 +43,7 @@ impl Options {
             existing: Existing::Refuse,
             out: PathBuf::from("runs"),
             jobs: 1,
+            max_rounds: None,
         };
         while let Some(arg) = it.next() {
             let mut value = |name: &str| {
@@ -62,8 +66,15 @@ impl Options {
                 "--restart" => o.existing = Existing::Restart,
                 "--out" => o.out = PathBuf::from(value("--out")?),
                 "--jobs" => o.jobs = crate::args::jobs(&value("--jobs")?)?,
+                "--max-rounds" => {
+                    let v = value("--max-rounds")?;
+                    let n = v
+                        .parse::<u32>()
+                        .with_context(|| format!("--max-rounds {v:?}: expected a count"))?;
+                    o.max_rounds = Some(n);
+                }
                 flag if flag.starts_with("--") => bail!(
-                    "unknown option {flag:?} for `experiment` (known: --seeds, --set, --resume, --restart, --out, --jobs)"
+                    "unknown option {flag:?} for `experiment` (known: --seeds, --set, --resume, --restart, --out, --jobs, --max-rounds)"
                 ),
                 path if config.is_none() => config = Some(PathBuf::from(path)),
                 extra => bail!("unexpected argument {extra:?}: give one config file"),
@@ -84,6 +95,7 @@ impl Options {
             existing: Existing::Resume,
             out,
             jobs: 1,
+            max_rounds: None,
         }
     }
 
@@ -114,6 +126,9 @@ impl Options {
             Existing::Resume => args.push("--resume".into()),
             Existing::Restart => args.push("--restart".into()),
             Existing::Refuse => {}
+        }
+        if let Some(n) = self.max_rounds {
+            args.extend(["--max-rounds".to_owned(), n.to_string()]);
         }
         args
     }
@@ -203,6 +218,7 @@ pub fn run_one(args: &[String]) -> Result<()> {
     let opts = RunOptions {
         existing: o.existing,
         provenance: Some(built_from()),
+        max_rounds: o.max_rounds,
         ..RunOptions::new(&o.out)
     };
     run_seed(&config, seed, &opts)?;

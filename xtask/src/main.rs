@@ -2,7 +2,7 @@
 //!
 //! Commands:
 //! - `experiment <config.toml> [--seeds 0,1,2] [--set key=value ...] [--resume | --restart]
-//!   [--out runs] [--jobs N]`: MEAD on a task, one process per seed, into
+//!   [--out runs] [--jobs N] [--max-rounds N]`: MEAD on a task, one process per seed, into
 //!   `runs/<name>/<seed>/`, then the learning curve across seeds.
 //! - `matrix <matrix.toml> [--jobs N] [--out runs] [--set key=value ...] [--smoke] [--cell I]
 //!   [--emit slurm|github] [--list] [--report]`: an ablation matrix (a base experiment × named
@@ -46,7 +46,7 @@ const USAGE: &str = "usage: cargo xtask <command>
 
 commands:
   experiment <config.toml> [--seeds 0,1,2] [--set key=value ...] [--resume | --restart]
-             [--out runs] [--jobs N]
+             [--out runs] [--jobs N] [--max-rounds N]
       MEAD on a task: one process per seed into runs/<name>/<seed>/ (config.toml,
       metrics.jsonl, timing.jsonl, episodes.csv, world_graph.dot), then
       runs/<name>/learning_curve.svg; after every round the run's checkpoint/ (its data,
@@ -55,7 +55,8 @@ commands:
       --restart (delete and rerun). A config with [transfer] pretrain = <stage.toml> first
       runs that stage into runs/<stage name>/<seed>/ (once; shared, reused, never
       overwritten) and fine-tunes from its last checkpoint, round 0 being the zero-shot
-      evaluation. Logs: RUST_LOG=info.
+      evaluation. --max-rounds N stops each seed after N rounds (resumable; 0 with
+      [transfer] plays round 0 only). Logs: RUST_LOG=info.
   matrix <matrix.toml> [--jobs N] [--out runs] [--set key=value ...] [--smoke] [--cell I]
          [--emit slurm|github] [--list] [--report]
       an ablation matrix (configs/matrix/): a base experiment × named axes of overrides,
