@@ -151,22 +151,10 @@ impl CheckpointHeader {
         config: &ExperimentConfig,
         seed: u64,
     ) -> Result<(), ExperimentError> {
-        let hash = config_hash(config);
-        let pairs = [
-            ("task", self.task.clone(), config.task.clone()),
-            (
-                "agent",
-                self.agent.clone(),
-                config.agents.agent.kind.clone(),
-            ),
-            (
-                "model",
-                self.model.clone(),
-                config.agents.agent.model.clone(),
-            ),
-            ("seed", self.seed.to_string(), seed.to_string()),
-            ("config hash", self.config_hash.clone(), hash),
-        ];
+        let mut pairs = vec![("task", self.task.clone(), config.task.clone())];
+        pairs.extend(self.learner_pairs(config));
+        pairs.push(("seed", self.seed.to_string(), seed.to_string()));
+        pairs.push(("config hash", self.config_hash.clone(), config_hash(config)));
         self.check(dir, &pairs)
     }
 
@@ -177,19 +165,16 @@ impl CheckpointHeader {
         dir: &Path,
         config: &ExperimentConfig,
     ) -> Result<(), ExperimentError> {
-        let pairs = [
-            (
-                "agent",
-                self.agent.clone(),
-                config.agents.agent.kind.clone(),
-            ),
-            (
-                "model",
-                self.model.clone(),
-                config.agents.agent.model.clone(),
-            ),
-        ];
-        self.check(dir, &pairs)
+        self.check(dir, &self.learner_pairs(config))
+    }
+
+    /// (what, the checkpoint's, this run's) of the agent kind and the success model.
+    fn learner_pairs(&self, config: &ExperimentConfig) -> [(&'static str, String, String); 2] {
+        let agent = &config.agents.agent;
+        [
+            ("agent", self.agent.clone(), agent.kind.clone()),
+            ("model", self.model.clone(), agent.model.clone()),
+        ]
     }
 
     fn check(&self, dir: &Path, pairs: &[(&str, String, String)]) -> Result<(), ExperimentError> {

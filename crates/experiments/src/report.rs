@@ -235,10 +235,11 @@ pub(crate) fn frames_cell(x: Option<f64>) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn line(round: u32, success: f64) -> String {
+    /// A `metrics.jsonl` line of `round` (at 100 frames a round) with this success.
+    pub(crate) fn line(round: u32, success: f64) -> String {
         format!(
             "{{\"round\":{round},\"frames\":{},\"eval_frames\":0,\"eval_success\":{success},\"eval_return\":0.0,\"model_accuracy\":1.0,\"fit_steps\":0,\"fit_resets\":0,\"unique_transitions\":3,\"pairs\":1,\"transitions\":1,\"explore_episodes\":1}}\n",
             u64::from(round) * 100

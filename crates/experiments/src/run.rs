@@ -286,9 +286,7 @@ fn drive(
     zero_shot: bool,
 ) -> Result<bool, ExperimentError> {
     let started = Instant::now();
-    if zero_shot {
-        let round_start = Instant::now();
-        let report = agent.evaluate_now()?;
+    let mut record_round = |agent: &dyn RoundAgent, report: RoundReport, round_start: Instant| {
         record(
             config,
             seed,
@@ -299,7 +297,12 @@ fn drive(
             report,
             round_start,
             started,
-        )?;
+        )
+    };
+    if zero_shot {
+        let round_start = Instant::now();
+        let report = agent.evaluate_now()?;
+        record_round(agent, report, round_start)?;
     }
     let mut done = 0;
     while !agent.finished() {
@@ -309,17 +312,7 @@ fn drive(
         done += 1;
         let round_start = Instant::now();
         let report = agent.run_round()?;
-        record(
-            config,
-            seed,
-            opts,
-            folder,
-            agent,
-            written,
-            report,
-            round_start,
-            started,
-        )?;
+        record_round(agent, report, round_start)?;
     }
     Ok(true)
 }

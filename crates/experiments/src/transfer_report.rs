@@ -112,13 +112,7 @@ pub fn write_transfer_svg(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn line(round: u32, success: f64) -> String {
-        format!(
-            "{{\"round\":{round},\"frames\":{},\"eval_frames\":0,\"eval_success\":{success},\"eval_return\":0.0,\"model_accuracy\":1.0,\"fit_steps\":0,\"fit_resets\":0,\"unique_transitions\":3,\"pairs\":1,\"transitions\":1,\"explore_episodes\":1}}\n",
-            u64::from(round) * 100
-        )
-    }
+    use crate::report::tests::line;
 
     fn experiment(root: &Path, name: &str, rounds: &[(u32, f64)]) -> PathBuf {
         let dir = root.join(name);
