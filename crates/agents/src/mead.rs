@@ -423,10 +423,7 @@ impl<A: AbstractEnv, L: Learner> MeadAgent<A, L> {
             fallback: RngState::of(&self.fallback),
             explorer: RngState::of(self.explorer.rng()),
             explore_live: self.explore_live,
-            explore_log: ExploreLog {
-                transitions: self.explore_log.transitions.clone(),
-                discovered: self.explore_log.discovered.clone(),
-            },
+            explore_log: self.explore_log.clone(),
             explore_calls: self.explore.calls().to_vec(),
             explore_state: self.explore.state().clone(),
             eval_calls: self.eval.calls().to_vec(),
@@ -836,7 +833,7 @@ impl MeadState {
 }
 
 /// What the live exploration episode added to the agent's data.
-#[derive(Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ExploreLog {
     /// (X, b, X′, success, frames) of every abstract step.
