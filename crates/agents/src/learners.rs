@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::generative_learner::GenerativeLearner;
 use crate::kmeans_learner::KMeansLearner;
 use crate::learner::{FitSummary, Learner, accuracy};
-use crate::{AgentError, AgentsConfig};
+use crate::{AgentError, AgentsConfig, setting_differences};
 
 /// Builds a learner from the config, for a number of attributes, its initial weights drawn
 /// from a seed.
@@ -202,7 +202,12 @@ impl Learner for AttentionLearner {
     fn load(&mut self, dir: &Path, _stats: &TransitionStats) -> Result<(), AgentError> {
         let embedder = Arc::clone(self.model.embedder());
         let loaded = AttentionModel::load(dir, embedder)?;
-        let differs = config_differences(self.model.config(), loaded.config());
+        let differs: Vec<String> = setting_differences(self.model.config(), loaded.config())
+            .into_iter()
+            .map(|(key, theirs, ours)| {
+                format!("{key}: the checkpoint's {theirs}, this run's {ours}")
+            })
+            .collect();
         if !differs.is_empty() {
             return Err(AgentError::Checkpoint(format!(
                 "the model in {} has another shape or settings than this run's: {}",
@@ -225,23 +230,6 @@ impl Learner for AttentionLearner {
     fn resumable(&self) -> bool {
         true
     }
-}
-
-/// The settings in which two configs differ, as "key: saved X, this run's Y" (empty when
-/// they agree).
-fn config_differences(ours: &impl Serialize, saved: &impl Serialize) -> Vec<String> {
-    let (Ok(serde_json::Value::Object(ours)), Ok(serde_json::Value::Object(saved))) =
-        (serde_json::to_value(ours), serde_json::to_value(saved))
-    else {
-        return vec!["the settings could not be compared".into()];
-    };
-    ours.iter()
-        .filter(|(key, value)| saved.get(*key) != Some(value))
-        .map(|(key, value)| {
-            let theirs = saved.get(key).map_or("none".into(), ToString::to_string);
-            format!("{key}: the checkpoint's {theirs}, this run's {value}")
-        })
-        .collect()
 }
 
 /// The non-parametric learner (Zhang et al. 2018): f(X, b) = ρ(X, b), 0.5 where unseen.
@@ -274,6 +262,11 @@ impl CountLearner {
     pub fn from_config(config: &CountConfig) -> Self {
         Self::new(config.rho_epsilon).with_unseen(config.unseen)
     }
+
+    /// The count model of `stats` with this learner's smoothing and unseen value.
+    fn model_of(&self, stats: &TransitionStats) -> NonParametric {
+        NonParametric::from_stats(stats, self.epsilon).with_unseen(self.unseen)
+    }
 }
 
 impl Learner for CountLearner {
@@ -283,7 +276,7 @@ impl Learner for CountLearner {
         _describe: &dyn Fn(Identity) -> String,
         _seed: u64,
     ) -> Result<FitSummary, AgentError> {
-        self.model = NonParametric::from_stats(stats, self.epsilon).with_unseen(self.unseen);
+        self.model = self.model_of(stats);
         Ok(FitSummary {
             steps: 0,
             resets: 0,
@@ -297,7 +290,7 @@ impl Learner for CountLearner {
 
     /// The count model is its data: loading rebuilds it from `stats`.
     fn load(&mut self, _dir: &Path, stats: &TransitionStats) -> Result<(), AgentError> {
-        self.model = NonParametric::from_stats(stats, self.epsilon).with_unseen(self.unseen);
+        self.model = self.model_of(stats);
         Ok(())
     }
 

@@ -61,7 +61,7 @@ mod random_explore;
 mod rounds;
 
 pub use checkpoint::{EnvCall, Logged};
-pub use config::{AgentSection, AgentsConfig};
+pub use config::{AgentSection, AgentsConfig, setting_differences};
 pub use error::AgentError;
 pub use expert_data::ExpertConfig;
 pub use explorer::{Explorer, ExplorerKind};

@@ -717,8 +717,7 @@ impl<A: AbstractEnv, L: Learner> RoundAgent for MeadAgent<A, L> {
                 "a checkpoint loads into a freshly built agent only".into(),
             ));
         }
-        let state: MeadState = read_json(&dir.join(STATE_FILE))?;
-        state.check(dir)?;
+        let state = MeadState::read(dir)?;
         if state.seed != self.seed {
             return Err(AgentError::Checkpoint(format!(
                 "{} is of seed {}, this agent's seed is {}",
@@ -771,8 +770,7 @@ impl<A: AbstractEnv, L: Learner> RoundAgent for MeadAgent<A, L> {
                 "a pre-trained checkpoint loads into a freshly built agent only".into(),
             ));
         }
-        let state: MeadState = read_json(&dir.join(STATE_FILE))?;
-        state.check(dir)?;
+        let state = MeadState::read(dir)?;
         self.learner.load(&dir.join(MODEL_DIR), &state.stats)?;
         self.stats = state.stats;
         self.discovered = state.discovered.into_iter().collect();
@@ -818,17 +816,19 @@ struct MeadState {
 }
 
 impl MeadState {
-    /// Checks the format tag and version.
-    fn check(&self, dir: &Path) -> Result<(), AgentError> {
-        if self.format != STATE_FORMAT || self.version != STATE_VERSION {
+    /// The state file of the checkpoint folder `dir`, its format tag and version checked.
+    fn read(dir: &Path) -> Result<Self, AgentError> {
+        let path = dir.join(STATE_FILE);
+        let state: Self = read_json(&path)?;
+        if state.format != STATE_FORMAT || state.version != STATE_VERSION {
             return Err(AgentError::Checkpoint(format!(
                 "{} holds {:?} version {}; this build reads {STATE_FORMAT:?} version {STATE_VERSION}",
-                dir.join(STATE_FILE).display(),
-                self.format,
-                self.version
+                path.display(),
+                state.format,
+                state.version
             )));
         }
-        Ok(())
+        Ok(state)
     }
 }
 

@@ -151,33 +151,14 @@ impl CheckpointHeader {
         config: &ExperimentConfig,
         seed: u64,
     ) -> Result<(), ExperimentError> {
-        let mut pairs = vec![("task", self.task.clone(), config.task.clone())];
-        pairs.extend(self.learner_pairs(config));
-        pairs.push(("seed", self.seed.to_string(), seed.to_string()));
-        pairs.push(("config hash", self.config_hash.clone(), config_hash(config)));
-        self.check(dir, &pairs)
-    }
-
-    /// Checks that the checkpoint can start a fine-tuning run of `config` (same agent and
-    /// model; the task may differ); the error names both sides.
-    pub fn check_transfer(
-        &self,
-        dir: &Path,
-        config: &ExperimentConfig,
-    ) -> Result<(), ExperimentError> {
-        self.check(dir, &self.learner_pairs(config))
-    }
-
-    /// (what, the checkpoint's, this run's) of the agent kind and the success model.
-    fn learner_pairs(&self, config: &ExperimentConfig) -> [(&'static str, String, String); 2] {
         let agent = &config.agents.agent;
-        [
+        let pairs = [
+            ("task", self.task.clone(), config.task.clone()),
             ("agent", self.agent.clone(), agent.kind.clone()),
             ("model", self.model.clone(), agent.model.clone()),
-        ]
-    }
-
-    fn check(&self, dir: &Path, pairs: &[(&str, String, String)]) -> Result<(), ExperimentError> {
+            ("seed", self.seed.to_string(), seed.to_string()),
+            ("config hash", self.config_hash.clone(), config_hash(config)),
+        ];
         let differs: Vec<String> = pairs
             .iter()
             .filter(|(_, theirs, ours)| theirs != ours)

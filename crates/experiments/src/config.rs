@@ -180,7 +180,7 @@ fn read<T: serde::de::DeserializeOwned>(table: Table, origin: &str) -> Result<T,
 }
 
 /// A value's serialization as a table.
-pub(crate) fn table_of(value: &impl Serialize) -> Table {
+fn table_of(value: &impl Serialize) -> Table {
     match Value::try_from(value) {
         Ok(Value::Table(t)) => t,
         _ => unreachable!("a config serializes to a table"),

@@ -5,14 +5,14 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use mead_agents::{RoundAgent, RoundMetrics, RoundReport, build_agent};
+use mead_agents::{RoundAgent, RoundMetrics, RoundReport, build_agent, setting_differences};
 use mead_envs::{BehaviourSource, TaskOptions};
 use mead_low_level::BehaviourKind;
 
 use crate::ExperimentError;
 use crate::behaviours::learned_behaviours;
 use crate::checkpoint::{find_checkpoint, write_checkpoint};
-use crate::config::{ExperimentConfig, table_of};
+use crate::config::ExperimentConfig;
 use crate::folder::{CONFIG_FILE, Existing, Found, METRICS_FILE, RunFolder};
 use crate::graph::write_world_graph;
 use crate::plot::{Curve, learning_curve_svg};
@@ -129,7 +129,8 @@ pub fn run_seed(
 }
 
 /// Runs the pre-training stage `file` for `seed` unless its run folder holds it finished
-/// (continuing it if it stopped), and returns its last checkpoint, checked to fit `config`.
+/// (continuing it if it stopped), and returns its last checkpoint; the stage is checked to
+/// train what `config` fine-tunes before anything runs.
 fn pretrain_stage(
     config: &ExperimentConfig,
     file: &Path,
@@ -173,14 +174,14 @@ fn pretrain_stage(
             file.display()
         )));
     }
-    let Some((checkpoint, header)) = find_checkpoint(&dir)? else {
+    // The header was written from that config, checked above to be the stage's.
+    let Some((checkpoint, _)) = find_checkpoint(&dir)? else {
         return Err(ExperimentError::Exists(format!(
             "{} is finished but keeps no checkpoint (it predates them); run the stage again \
              with --restart",
             dir.display()
         )));
     };
-    header.check_transfer(&checkpoint, config)?;
     Ok(checkpoint)
 }
 
@@ -205,18 +206,15 @@ fn check_stage(
     }
     // The sections that shape the learned model (the other's keys are ignored: `[ppo]` is
     // the PPO baseline's network and learner, `[model]` MEAD's).
-    let (section, a, b) = if ours.agent.kind == "ppo" {
-        ("ppo", table_of(&ours.ppo), table_of(&theirs.ppo))
+    let (section, settings) = if ours.agent.kind == "ppo" {
+        ("ppo", setting_differences(&ours.ppo, &theirs.ppo))
     } else {
-        ("model", table_of(&ours.model), table_of(&theirs.model))
+        ("model", setting_differences(&ours.model, &theirs.model))
     };
-    for (key, value) in &a {
-        if b.get(key) != Some(value) {
-            let stage_value = b.get(key).map_or("none".into(), ToString::to_string);
-            differs.push(format!(
-                "{section}.{key}: the stage's {stage_value}, this run's {value}"
-            ));
-        }
+    for (key, stage_value, value) in settings {
+        differs.push(format!(
+            "{section}.{key}: the stage's {stage_value}, this run's {value}"
+        ));
     }
     if differs.is_empty() {
         return Ok(());
