@@ -114,6 +114,27 @@ impl AgentsConfig {
     }
 }
 
+/// The settings in which two config sections differ, key by key: (key, `theirs`' value,
+/// `ours`' value), the values as JSON; empty when they agree. A key only `theirs` has is not
+/// listed (every section has the same keys).
+pub fn setting_differences(
+    ours: &impl Serialize,
+    theirs: &impl Serialize,
+) -> Vec<(String, String, String)> {
+    let (Ok(serde_json::Value::Object(ours)), Ok(serde_json::Value::Object(theirs))) =
+        (serde_json::to_value(ours), serde_json::to_value(theirs))
+    else {
+        return vec![("settings".into(), "?".into(), "?".into())];
+    };
+    ours.iter()
+        .filter(|(key, value)| theirs.get(*key) != Some(value))
+        .map(|(key, value)| {
+            let other = theirs.get(key).map_or("none".into(), ToString::to_string);
+            (key.clone(), other, value.to_string())
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -141,25 +162,4 @@ mod tests {
         c.ppo.learner.n_minibatches = 7;
         assert_eq!(c.validate().unwrap_err().key, "ppo.learner.n_minibatches");
     }
-}
-
-/// The settings in which two config sections differ, key by key: (key, `theirs`' value,
-/// `ours`' value), the values as JSON; empty when they agree. A key only `theirs` has is not
-/// listed (every section has the same keys).
-pub fn setting_differences(
-    ours: &impl Serialize,
-    theirs: &impl Serialize,
-) -> Vec<(String, String, String)> {
-    let (Ok(serde_json::Value::Object(ours)), Ok(serde_json::Value::Object(theirs))) =
-        (serde_json::to_value(ours), serde_json::to_value(theirs))
-    else {
-        return vec![("settings".into(), "?".into(), "?".into())];
-    };
-    ours.iter()
-        .filter(|(key, value)| theirs.get(*key) != Some(value))
-        .map(|(key, value)| {
-            let other = theirs.get(key).map_or("none".into(), ToString::to_string);
-            (key.clone(), other, value.to_string())
-        })
-        .collect()
 }
