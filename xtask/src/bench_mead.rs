@@ -131,17 +131,24 @@ pub fn run(o: &Options) -> Result<()> {
     let (gemms, plain_gemms) = (shape.gemms(), shape.plain_form_gemms());
     let blocks = 5.min(o.steps);
     let (mut step_s, mut ceiling_s, mut plain_s) = (Vec::new(), Vec::new(), Vec::new());
-    let t = Instant::now();
+    // With a second thread, the same steps on one thread too, block by block.
+    let threads = model.threads();
+    let mut one_thread_s = Vec::new();
     let mut timed = 0;
     for b in 0..blocks {
         let steps = o.steps / blocks + usize::from(b < o.steps % blocks);
+        if threads > 1 {
+            model.set_threads(1);
+            let report = model.train_steps(&stats, &describe, steps, 3 + b as u64)?;
+            one_thread_s.push(report.seconds / steps as f64);
+            model.set_threads(threads);
+        }
         let report = model.train_steps(&stats, &describe, steps, 3 + b as u64)?;
         timed += report.steps;
         step_s.push(report.seconds / steps as f64);
         ceiling_s.push(gemm_seconds(&gemms, 10, BackendKind::Flex));
         plain_s.push(gemm_seconds(&plain_gemms, 10, BackendKind::Flex));
     }
-    let steps_per_s = timed as f64 / t.elapsed().as_secs_f64();
     // The same step on burn's NdArray backend, where this build has it (from fresh weights:
     // a step's cost does not depend on their values).
     let ndarray_step = if BackendKind::Ndarray.is_built() {
@@ -162,6 +169,7 @@ pub fn run(o: &Options) -> Result<()> {
     };
     let vocabulary = model.vocabulary().len();
     let (step, ceiling, plain) = (median(step_s), median(ceiling_s), median(plain_s));
+    let steps_per_s = 1.0 / step;
 
     // Inference: burn's direct forward against the compiled tables, on the data's states.
     let states: Vec<AbstractState> = {
@@ -244,6 +252,19 @@ pub fn run(o: &Options) -> Result<()> {
         shape.slots
     );
     let flops = shape.flops();
+    let ceiling_rate = flops.gemm / ceiling;
+    if threads > 1 {
+        let one = median(one_thread_s);
+        println!(
+            "optimizer step on {threads} threads {:.2} ms, on one thread {:.2} ms ({:.2}x; `{}=1` keeps fits on one): {:.0}% of the same-run GEMM ceiling of one core, {:.0}% of two cores' (twice it)",
+            step * 1e3,
+            one * 1e3,
+            one / step,
+            mead_world_model::FIT_THREADS_VAR,
+            100.0 * (flops.total() / step) / ceiling_rate,
+            50.0 * (flops.total() / step) / ceiling_rate,
+        );
+    }
     println!(
         "optimizer step {:.2} ms, {:.2} GFLOP/s = {:.0}% of the same-run GEMM ceiling\n  counted {:.1} MFLOP a step ({:.1} in matrix products, {:.2} pairs, {:.2} Adam); the plain form's products {:.1} MFLOP\n  ceiling: the step's {} products as plain burn matmuls {:.2} ms = {:.2} GFLOP/s; the plain form's ([V,d_in]x[d_in,H], [V,H]x[H,d_k] x3, [V,d_k]x[d_k,V], ...) {:.2} GFLOP/s (medians of {blocks} blocks)",
         step * 1e3,

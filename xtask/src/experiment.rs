@@ -156,9 +156,17 @@ fn check_folders(config: &ExperimentConfig, o: &Options) -> Result<()> {
 }
 
 /// Runs the child processes `children` (a label and the arguments of this binary), `jobs`
-/// at a time, each started as a slot frees; returns the labels of those that failed.
+/// at a time, each started as a slot frees; returns the labels of those that failed. When
+/// several run at once, each child's model fits get the machine's cores shared out
+/// ([`mead_world_model::FIT_THREADS_VAR`], unless it is set already), so that a fit's polling
+/// helper thread does not take a core from another run.
 pub fn run_children(jobs: usize, children: Vec<(String, Vec<String>)>) -> Result<Vec<String>> {
     let exe = std::env::current_exe().context("finding the xtask binary")?;
+    let at_once = jobs.min(children.len()).max(1);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let fit_threads = std::env::var_os(mead_world_model::FIT_THREADS_VAR)
+        .is_none()
+        .then(|| (cores / at_once).max(1).to_string());
     let mut pending = children;
     pending.reverse();
     let mut running: Vec<(String, Child)> = Vec::new();
@@ -168,8 +176,12 @@ pub fn run_children(jobs: usize, children: Vec<(String, Vec<String>)>) -> Result
             let Some((label, args)) = pending.pop() else {
                 break;
             };
-            let child = Command::new(&exe)
-                .args(args)
+            let mut command = Command::new(&exe);
+            command.args(args);
+            if let Some(threads) = &fit_threads {
+                command.env(mead_world_model::FIT_THREADS_VAR, threads);
+            }
+            let child = command
                 .spawn()
                 .with_context(|| format!("starting {label}"))?;
             running.push((label, child));

@@ -33,7 +33,9 @@ use crate::{
 /// differs): the first layer runs on the distinct identities and attributes, S comes from a
 /// (d_hidden + 1)² middle matrix instead of two V × d_k projections, the pairs' gathers,
 /// softmax and loss run on the host in one pass with their gradient fed back into burn's
-/// autodiff, and Adam runs fused on the host (burn's update, operation for operation).
+/// autodiff, and Adam runs fused on the host (burn's update, operation for operation). On a
+/// machine of two or more cores a helper thread runs the products that do not wait on each
+/// other, and half of Adam, beside the calling thread ([`threads`](Self::threads)).
 ///
 /// For planning, [`compile`](Self::compile) the fitted model into a [`CompiledModel`], which
 /// answers in microseconds without burn. For benchmarks, [`train_steps`](Self::train_steps)
@@ -50,6 +52,8 @@ pub struct AttentionModel {
     net: AttentionNet,
     optimizer: Adam,
     init_seed: u64,
+    /// The threads a fit computes on (two: a helper runs half the step's products).
+    threads: usize,
     /// The inference copy (`valid()`, plain device), made once per change of the weights.
     inference: OnceLock<Inference>,
 }
@@ -117,8 +121,21 @@ impl AttentionModel {
             net,
             optimizer,
             init_seed,
+            threads: crate::fit_threads(),
             inference: OnceLock::new(),
         }
+    }
+
+    /// The threads this model's fits compute on: [`fit_threads`](crate::fit_threads) unless
+    /// [`set_threads`](Self::set_threads) said otherwise.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Sets the threads of the fits (1: all on the calling thread; 2 or more: a helper thread
+    /// beside it). The fitted numbers are the same either way, bit for bit.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.max(1);
     }
 
     /// The hyper-parameters.

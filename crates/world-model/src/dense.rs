@@ -122,6 +122,7 @@ impl Weights {
 
     /// Every weight tensor, flattened, in a fixed order (each layer's weight then bias, then
     /// the trainable table if any).
+    #[cfg(test)]
     pub fn tensors(&self) -> Vec<&[f32]> {
         let mut out = Vec::with_capacity(13);
         for layer in self.layers() {
@@ -134,8 +135,10 @@ impl Weights {
         out
     }
 
-    /// [`tensors`](Self::tensors), mutable.
-    pub fn tensors_mut(&mut self) -> Vec<&mut [f32]> {
+    /// The weight tensors (each layer's weight then bias, then the trainable table if any),
+    /// mutable (as vectors, so that a tensor can be moved out
+    /// and back).
+    pub fn tensors_mut(&mut self) -> Vec<&mut Vec<f32>> {
         let mut out = Vec::with_capacity(13);
         for layer in [
             &mut self.enc1,
@@ -145,16 +148,30 @@ impl Weights {
             &mut self.value,
             &mut self.out,
         ] {
-            out.push(&mut layer.weight[..]);
-            out.push(&mut layer.bias[..]);
+            out.push(&mut layer.weight);
+            out.push(&mut layer.bias);
         }
         if let Some(table) = &mut self.identity_table {
-            out.push(&mut table[..]);
+            out.push(table);
         }
         out
     }
 
+    /// [`tensors_mut`](Self::tensors_mut)'s tensors, owned.
+    pub fn into_tensors(self) -> Vec<Vec<f32>> {
+        let mut out = Vec::with_capacity(13);
+        for layer in [
+            self.enc1, self.enc2, self.key, self.query, self.value, self.out,
+        ] {
+            out.push(layer.weight);
+            out.push(layer.bias);
+        }
+        out.extend(self.identity_table);
+        out
+    }
+
     /// The layers in [`tensors`](Self::tensors) order.
+    #[cfg(test)]
     fn layers(&self) -> [&Dense; 6] {
         [
             &self.enc1,

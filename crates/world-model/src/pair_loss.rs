@@ -114,6 +114,27 @@ impl PairLoss {
     }
 }
 
+impl PairLoss {
+    /// The mean BCE-with-logits of the last [`compute`](Self::compute)'s batch against its
+    /// soft targets (computed only when asked: the fit reports the last batch's).
+    pub fn last_loss(&self) -> f64 {
+        batch_loss(&self.logits, &self.targets)
+    }
+}
+
+/// Mean BCE-with-logits (1 − ρ)·z − log σ(z) of `logits` against the soft targets `rho`.
+pub(crate) fn batch_loss(logits: &[f32], rho: &[f32]) -> f64 {
+    let n = logits.len().max(1) as f64;
+    let mut loss = 0.0;
+    for (&z, &r) in logits.iter().zip(rho) {
+        let (z, r) = (f64::from(z), f64::from(r));
+        // softplus(−z) = −log σ(z), computed stably.
+        let softplus = (-z).max(0.0) + (-z.abs()).exp().ln_1p();
+        loss += (1.0 - r) * z + softplus;
+    }
+    loss / n
+}
+
 /// The logistic function, without overflow for large |z|.
 fn sigmoid(z: f64) -> f64 {
     if z >= 0.0 {

@@ -43,6 +43,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 
 use crate::dataset::TrainingSet;
 use crate::dense::{Dense, Weights};
+use crate::helper::{Helper, fork};
 use crate::net::host;
 use crate::pair_loss::PairLoss;
 
@@ -100,13 +101,15 @@ fn column_sums(t: Tensor<2>) -> Vec<f32> {
 }
 
 /// One step's loss and the gradient of every weight: the pair tables of `parts` under
-/// `weights`, the batch `indices` of `data` through them on the host (into `loss`), and back.
+/// `weights`, the batch `indices` of `data` through them on the host (into `loss`), and back;
+/// with a `helper`, the products that do not wait on each other run on two threads.
 pub(crate) fn table_gradients(
     weights: &Weights,
     parts: &VocabParts,
     data: &TrainingSet,
     indices: &[u32],
     loss: &mut PairLoss,
+    helper: Option<&Helper>,
 ) -> Weights {
     let device = parts.spread.device();
     let rows = parts.rows();
@@ -138,7 +141,15 @@ pub(crate) fn table_gradients(
     let x_attr = parts.attributes.clone();
     let attrs = x_attr.dims()[0];
 
-    // Forward.
+    // Forward. The weight-only products (M, c) go to the helper while this thread runs the
+    // encoder.
+    let weight_products = {
+        let (wq, wk, wv, w_out) = (wq.clone(), wk.clone(), wv.clone(), w_out.clone());
+        fork(helper, move || {
+            let m = wq.matmul(wk.transpose()).mul_scalar(scale);
+            (m, wv.matmul(w_out))
+        })
+    };
     let y = Tensor::cat(
         vec![
             x_id.clone().matmul(w1_id.clone()),
@@ -146,7 +157,6 @@ pub(crate) fn table_gradients(
         ],
         0,
     );
-    let m = wq.clone().matmul(wk.clone().transpose()).mul_scalar(scale);
     let a1 = parts.spread.clone().matmul(y) + b1;
     let h1 = relu(a1.clone());
     let h = h1.clone().matmul(w2.clone()) + b2;
@@ -155,24 +165,35 @@ pub(crate) fn table_gradients(
     let first_key = rows - keys;
     let hq = ht.clone().slice([0..queries, 0..h_dim + 1]);
     let hk = ht.slice([first_key..rows, 0..h_dim + 1]);
-    let c = wv.clone().matmul(w_out.clone());
+    let (m, c) = weight_products.wait();
     let g = hk.clone().matmul(m.clone().transpose());
     let s = hq.clone().matmul(g.clone().transpose());
     let vs = hk.clone().matmul(c.clone());
     let bias = weights.out_bias();
     loss.compute(data, indices, (queries, keys), (&host(s), &host(vs), bias));
 
-    // Backward.
+    // Backward: the projections' gradients on the helper while this thread takes the
+    // gradient down the encoder.
     let ds = tensor(&loss.grad_s, [queries, keys], &device);
     let dvs = tensor(&loss.grad_vs, [keys, 1], &device);
-    let dhq = ds.clone().matmul(g);
-    let dg = ds.transpose().matmul(hq);
-    let dc = hk.clone().transpose().matmul(dvs.clone());
-    let d_wv = host(dc.clone().matmul(w_out.transpose()));
-    let d_out = host(wv.transpose().matmul(dc));
-    let dm = dg.clone().transpose().matmul(hk);
-    let d_wq = host(dm.clone().matmul(wk).mul_scalar(scale));
-    let d_wk = host(dm.transpose().matmul(wq).mul_scalar(scale));
+    let dg_pending = {
+        let (ds, hq) = (ds.clone(), hq);
+        fork(helper, move || ds.transpose().matmul(hq))
+    };
+    let dhq = ds.matmul(g);
+    let dg = dg_pending.wait();
+    let projections = {
+        let (dg, hk, dvs) = (dg.clone(), hk.clone(), dvs.clone());
+        fork(helper, move || {
+            let dc = hk.clone().transpose().matmul(dvs);
+            let d_wv = host(dc.clone().matmul(w_out.transpose()));
+            let d_out = host(wv.transpose().matmul(dc));
+            let dm = dg.transpose().matmul(hk);
+            let d_wq = host(dm.clone().matmul(wk).mul_scalar(scale));
+            let d_wk = host(dm.transpose().matmul(wq).mul_scalar(scale));
+            (d_wq, d_wk, d_wv, d_out)
+        })
+    };
     let dhk = dg.matmul(m) + dvs.matmul(c.transpose());
     // The query block and the key block back on the held rows (they share the middle ones).
     let zero = PadMode::Constant(0.0);
@@ -200,6 +221,7 @@ pub(crate) fn table_gradients(
         .identities
         .is_none()
         .then(|| host(dy_id.matmul(w1_id.transpose())));
+    let (d_wq, d_wk, d_wv, d_out) = projections.wait();
     let split = |layer: &Dense, augmented: Vec<f32>| {
         let at = layer.d_in * layer.d_out;
         Dense {

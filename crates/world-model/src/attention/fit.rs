@@ -18,11 +18,14 @@ use rand_chacha::rand_core::Rng;
 use super::AttentionModel;
 use crate::dataset::{BatchSampler, HeldRows, TrainingSet};
 use crate::dense::Weights;
+use crate::helper::Helper;
 use crate::init::{init_seeds, random_identity_vector};
 use crate::net::AttentionNet;
 #[cfg(test)]
 use crate::net::{PairBatch, VocabInputs, host};
 use crate::pair_loss::PairLoss;
+#[cfg(test)]
+use crate::pair_loss::batch_loss;
 use crate::progress::RunningAccuracy;
 use crate::table_grad::{VocabParts, table_gradients};
 use crate::{AttentionConfig, FitReport, IdentityEmbeddingKind, WorldModelError};
@@ -39,6 +42,8 @@ struct Session {
     /// The network's weights on the host as the last step left them (`None`: read them from
     /// the network, after a reset).
     weights: Option<Weights>,
+    /// The second thread of the step, when the machine gives the fit one.
+    helper: Option<Helper>,
     /// Set: steps run the plain burn form with burn's Adam instead (the reference of the
     /// tests).
     #[cfg(test)]
@@ -148,13 +153,15 @@ impl AttentionModel {
     /// `steps` optimizer steps of `session`: the last batch's loss and the running accuracy.
     fn run_steps(&mut self, session: &mut Session, steps: usize) -> (f64, RunningAccuracy) {
         let mut running = RunningAccuracy::new(&self.config);
-        let mut loss = f64::NAN;
         for _ in 0..steps {
-            let (batch_loss, batch_accuracy) = self.step(session);
-            loss = batch_loss;
-            running.observe(batch_accuracy);
+            running.observe(self.step(session));
         }
         self.sync(session);
+        let loss = if steps > 0 {
+            session.loss.last_loss()
+        } else {
+            f64::NAN
+        };
         (loss, running)
     }
 
@@ -220,14 +227,16 @@ impl AttentionModel {
             sampler,
             loss: PairLoss::default(),
             weights: None,
+            helper: (self.threads >= 2).then(Helper::spawn),
             #[cfg(test)]
             reference: None,
         }
     }
 
-    /// One Adam step on one batch; returns the batch's (loss, accuracy). The weights stay on
-    /// the host in the session until [`sync`](Self::sync).
-    fn step(&mut self, session: &mut Session) -> (f64, f64) {
+    /// One Adam step on one batch; returns the batch's accuracy (its loss is
+    /// [`PairLoss::last_loss`], computed when asked). The weights stay on the host in the
+    /// session until [`sync`](Self::sync).
+    fn step(&mut self, session: &mut Session) -> f64 {
         #[cfg(test)]
         if session.reference.is_some() {
             return self.reference_step(session);
@@ -235,12 +244,13 @@ impl AttentionModel {
         let indices = session.sampler.next_batch();
         let mut weights = session.weights.take().unwrap_or_else(|| self.net.weights());
         let (parts, data, loss) = (&session.parts, &session.data, &mut session.loss);
-        let grads = table_gradients(&weights, parts, data, indices, loss);
+        let helper = session.helper.as_ref();
+        let grads = table_gradients(&weights, parts, data, indices, loss, helper);
         self.optimizer
-            .step(self.config.learning_rate, &mut weights, &grads);
+            .step(self.config.learning_rate, &mut weights, grads, helper);
         session.weights = Some(weights);
         self.inference = OnceLock::new();
-        batch_loss_and_accuracy(&session.loss.logits, &session.loss.targets)
+        batch_accuracy(&session.loss.logits, &session.loss.targets)
     }
 
     /// Puts the session's weights into the network (after its last step).
@@ -296,7 +306,7 @@ impl AttentionModel {
     /// The plain burn form's step (the reference): the pair-table batch built as tensors,
     /// gathers, softmax and BCE on the graph.
     #[cfg(test)]
-    fn reference_step(&mut self, session: &mut Session) -> (f64, f64) {
+    fn reference_step(&mut self, session: &mut Session) -> f64 {
         let indices = session.sampler.next_batch().to_vec();
         let reference = session.reference.as_mut().expect("a reference session");
         let (loss, logits, rho) = self.reference_loss(&reference.inputs, &reference.data, &indices);
@@ -305,7 +315,9 @@ impl AttentionModel {
             .optimizer
             .step(self.config.learning_rate, self.net.clone(), grads);
         self.inference = OnceLock::new();
-        batch_loss_and_accuracy(&logits, &rho)
+        let accuracy = batch_accuracy(&logits, &rho);
+        (session.loss.logits, session.loss.targets) = (logits, rho);
+        accuracy
     }
 
     /// The plain burn form's mean BCE of the pairs `indices` on the graph, with the logits
@@ -364,8 +376,10 @@ impl AttentionModel {
 /// The two moves of the fit loop on a model, apart from the loop itself, so that the loop's
 /// stopping and reset rules can be tested on scripted batch accuracies.
 trait Trainer {
-    /// One optimizer step; the batch's (loss, accuracy).
-    fn step(&mut self) -> (f64, f64);
+    /// One optimizer step; the batch's accuracy.
+    fn step(&mut self) -> f64;
+    /// The last step's batch loss.
+    fn last_loss(&self) -> f64;
     /// Fresh random weights and a fresh optimizer.
     fn reset(&mut self);
 }
@@ -378,8 +392,12 @@ struct ModelTrainer<'a> {
 }
 
 impl Trainer for ModelTrainer<'_> {
-    fn step(&mut self) -> (f64, f64) {
+    fn step(&mut self) -> f64 {
         self.model.step(&mut self.session)
+    }
+
+    fn last_loss(&self) -> f64 {
+        self.session.loss.last_loss()
     }
 
     fn reset(&mut self) {
@@ -402,13 +420,12 @@ struct FitLoop {
 fn fit_loop(config: &AttentionConfig, trainer: &mut impl Trainer) -> FitLoop {
     let mut running = RunningAccuracy::new(config);
     let target = config.target_accuracy;
-    let (mut steps, mut resets, mut loss) = (0, 0, f64::NAN);
+    let (mut steps, mut resets) = (0, 0);
     // The running accuracies of the fit's local minima so far.
     let mut plateaus: Vec<f64> = Vec::new();
     while steps < config.max_steps {
-        let (batch_loss, batch_accuracy) = trainer.step();
+        let batch_accuracy = trainer.step();
         steps += 1;
-        loss = batch_loss;
         running.observe(batch_accuracy);
         if steps >= config.min_steps && running.reached(target) {
             break;
@@ -440,26 +457,25 @@ fn fit_loop(config: &AttentionConfig, trainer: &mut impl Trainer) -> FitLoop {
     FitLoop {
         steps,
         resets,
-        loss,
+        loss: if steps > 0 {
+            trainer.last_loss()
+        } else {
+            f64::NAN
+        },
         accuracy: running.value(),
         converged: steps >= config.min_steps && running.reached(target),
     }
 }
 
-/// Mean BCE-with-logits against the soft targets, and the fraction of pairs where
-/// (f > 0.5) == (ρ > 0.5).
-fn batch_loss_and_accuracy(logits: &[f32], rho: &[f32]) -> (f64, f64) {
+/// The fraction of pairs where (f > 0.5) == (ρ > 0.5).
+fn batch_accuracy(logits: &[f32], rho: &[f32]) -> f64 {
     let n = logits.len().max(1) as f64;
-    let mut loss = 0.0;
-    let mut correct = 0usize;
-    for (&z, &r) in logits.iter().zip(rho) {
-        let (z, r) = (f64::from(z), f64::from(r));
-        // softplus(−z) = −log σ(z), computed stably.
-        let softplus = (-z).max(0.0) + (-z.abs()).exp().ln_1p();
-        loss += (1.0 - r) * z + softplus;
-        correct += usize::from((z > 0.0) == (r > 0.5));
-    }
-    (loss / n, correct as f64 / n)
+    let correct = logits
+        .iter()
+        .zip(rho)
+        .filter(|&(&z, &r)| (z > 0.0) == (r > 0.5))
+        .count();
+    correct as f64 / n
 }
 
 #[cfg(test)]
@@ -748,7 +764,7 @@ mod tests {
             for indices in [&all[..], &all[..97]] {
                 let inputs = m.vocab_inputs(&m.device);
                 let (loss, logits, rho) = m.reference_loss(&inputs, &data, indices);
-                let reference_loss = batch_loss_and_accuracy(&logits, &rho).0;
+                let reference_loss = batch_loss(&logits, &rho);
                 let device_loss = f64::from(host(loss.clone())[0]);
                 let reference = m.net.gradients(&mut loss.backward());
                 let mut pair_loss = PairLoss::default();
@@ -762,9 +778,27 @@ mod tests {
                     "some rows are only queries and some only keys"
                 );
                 let parts = m.vocab_parts(&held);
+                let weights = m.net.weights();
                 let fast =
-                    table_gradients(&m.net.weights(), &parts, &compact, indices, &mut pair_loss);
-                let fast_loss = batch_loss_and_accuracy(&pair_loss.logits, &pair_loss.targets).0;
+                    table_gradients(&weights, &parts, &compact, indices, &mut pair_loss, None);
+                // On two threads the step's arithmetic is the same, bit for bit.
+                let mut two_threads = PairLoss::default();
+                let helper = Helper::spawn();
+                let shared = table_gradients(
+                    &weights,
+                    &parts,
+                    &compact,
+                    indices,
+                    &mut two_threads,
+                    Some(&helper),
+                );
+                assert_eq!(
+                    shared.tensors(),
+                    fast.tensors(),
+                    "{kind:?}: two threads differ"
+                );
+                assert_eq!(two_threads.logits, pair_loss.logits);
+                let fast_loss = pair_loss.last_loss();
                 assert!(
                     (fast_loss - reference_loss).abs() < 1e-5
                         && (fast_loss - device_loss).abs() < 1e-5,
@@ -863,15 +897,18 @@ mod tests {
     }
 
     impl Trainer for Scripted {
-        fn step(&mut self) -> (f64, f64) {
-            let accuracy = if self.resets == 0 {
+        fn step(&mut self) -> f64 {
+            if self.resets == 0 {
                 self.before
             } else {
                 self.since_reset += 1;
                 let i = (self.since_reset - 1).min(self.after.len() - 1);
                 self.after[i]
-            };
-            (0.0, accuracy)
+            }
+        }
+
+        fn last_loss(&self) -> f64 {
+            0.0
         }
 
         fn reset(&mut self) {
@@ -947,7 +984,8 @@ mod tests {
 
     #[test]
     fn the_host_loss_is_bce_with_soft_targets() {
-        let (loss, accuracy) = batch_loss_and_accuracy(&[0.0, 2.0, -1.0], &[0.5, 1.0, 0.9]);
+        let (logits, rho) = ([0.0, 2.0, -1.0], [0.5, 1.0, 0.9]);
+        let (loss, accuracy) = (batch_loss(&logits, &rho), batch_accuracy(&logits, &rho));
         let bce = |z: f64, r: f64| -(r * sigmoid(z).ln() + (1.0 - r) * (1.0 - sigmoid(z)).ln());
         let expected = (bce(0.0, 0.5) + bce(2.0, 1.0) + bce(-1.0, 0.9)) / 3.0;
         // The targets are f32, so 0.9 is 0.9 only to f32 precision.
