@@ -17,7 +17,8 @@ use crate::dense::Weights;
 use crate::net::{AttentionNet, DirectBatch, host};
 use crate::vocab::fresh_identity_vector;
 use crate::{
-    AttentionConfig, CompiledModel, IdentityEmbeddingKind, StepShape, Vocabulary, WorldModelError,
+    AttentionConfig, CompiledModel, IdentityEmbeddingKind, PairQuery, StepShape, Vocabulary,
+    WorldModelError,
 };
 
 /// The paper's world model: a small key-query attention network over the item set that
@@ -220,18 +221,36 @@ impl AttentionModel {
         let mut second = Vec::new();
         let mut second_weight = Vec::with_capacity(b);
         let mut pad = vec![true; b * n];
+        let joint = (self.config.pair_query == PairQuery::Joint)
+            .then(|| crate::joint::permutation(self.config.identity_dim));
         for (i, (state, beh)) in pairs.iter().enumerate() {
             for (slot, &item) in state.items().iter().enumerate() {
                 let at = (i * n + slot) * d_in;
                 items[at..at + d_in].copy_from_slice(&self.features(item, describe, inference));
                 pad[i * n + slot] = false;
             }
-            behaviour.extend(self.features(beh.target(), describe, inference));
-            match beh.second_target() {
-                Some(t) => second.extend(self.features(t, describe, inference)),
-                None => second.resize(second.len() + d_in, 0.0),
+            let first = self.features(beh.target(), describe, inference);
+            match (beh.second_target(), &joint) {
+                // A joint pair is one input: x(c₁) + π(x(c₂)).
+                (Some(t), Some(pi)) => {
+                    let x = crate::joint::joint_features(
+                        &first,
+                        &self.features(t, describe, inference),
+                        pi,
+                    );
+                    behaviour.extend(x);
+                    second.resize(second.len() + d_in, 0.0);
+                    second_weight.push(0.0);
+                }
+                (second_target, _) => {
+                    behaviour.extend(first);
+                    match second_target {
+                        Some(t) => second.extend(self.features(t, describe, inference)),
+                        None => second.resize(second.len() + d_in, 0.0),
+                    }
+                    second_weight.push(if second_target.is_some() { 1.0f32 } else { 0.0 });
+                }
             }
-            second_weight.push(if beh.is_two_item() { 1.0f32 } else { 0.0 });
         }
         let keep: Vec<f32> = pad.iter().map(|&p| if p { 0.0 } else { 1.0 }).collect();
         let device = self.config.backend.device();
@@ -274,6 +293,7 @@ impl AttentionModel {
             &self.vocabulary,
             Arc::clone(&self.embedder),
             self.init_seed,
+            self.config.pair_query,
         )
     }
 
@@ -286,7 +306,7 @@ impl AttentionModel {
             TrainingSet::from_pairs(pairs.iter().map(|&(x, b)| (x, b, 0.0)), &self.vocabulary);
         let indices: Vec<u32> = (0..data.len() as u32).collect();
         let (batch, _) = data.batch(&indices, self.vocabulary.len(), &device);
-        let inputs = self.vocab_inputs(&device);
+        let inputs = self.vocab_inputs(&device, &[]);
         let (s, vs) = inference.net.tables(inference.net.vocab_features(&inputs));
         host(inference.net.pair_logits(s, vs, &batch))
     }

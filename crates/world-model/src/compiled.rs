@@ -3,20 +3,24 @@
 use std::collections::HashMap;
 use std::fmt;
 use std::hash::{BuildHasherDefault, Hasher};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
 use mead_abstraction::embedding::item_features;
 use mead_abstraction::{AbstractState, Behaviour, Identity, IdentityEmbedder, Item, SuccessModel};
 
 use crate::attention::sigmoid;
 use crate::dense::{RowTables, Weights, dot};
+use crate::joint::{joint_features, permutation};
 use crate::vocab::fresh_identity_vector;
-use crate::{IdentityEmbeddingKind, Vocabulary};
+use crate::{IdentityEmbeddingKind, PairQuery, Vocabulary};
 
 /// A shared description function (the object map's `describe`), for identities a
 /// [`CompiledModel`] meets without an [`extend`](CompiledModel::extend).
 pub type Describer = Arc<dyn Fn(Identity) -> String + Send + Sync>;
+
+/// The scaled queries of joint pairs, by their two rows.
+type JointQueries = HashMap<(usize, usize), Arc<Vec<f32>>>;
 
 /// Below this, the exp-table's denominator has underflowed and the scores are redone exactly.
 const TINY: f32 = 1e-30;
@@ -31,7 +35,9 @@ const TINY: f32 = 1e-30;
 /// (duplicates count), and the softmax is read from a precomputed E = exp(S − row max), so a
 /// call is lookups and multiply-adds. A two-item behaviour b = {c₁, c₂} queries with
 /// q(c₁) + q(c₂) (paper App. "Multi-Item Behaviours"; Q is linear), so its scores are
-/// S[c₁, j] + S[c₂, j], attended with one exact softmax. The raw weights are kept too: [`extend`](Self::extend)
+/// S[c₁, j] + S[c₂, j], attended with one exact softmax; with
+/// [`PairQuery::Joint`](crate::PairQuery::Joint) its query is that of the joint input
+/// x(c₁) + π(x(c₂)), computed on first use and kept. The raw weights are kept too: [`extend`](Self::extend)
 /// adds the rows and columns of a new identity (all its attributes) by running the MLP and
 /// projections in plain Rust, and an identity that was never added is embedded on the fly
 /// for each call (correct, just slower). Its description comes from the
@@ -51,7 +57,14 @@ pub struct CompiledModel {
     describer: Option<Describer>,
     warned: AtomicBool,
     identities: Vec<Identity>,
+    /// Each identity's vector, in row order (for joint pair inputs).
+    vectors: Vec<Vec<f32>>,
     index: HashMap<Identity, u32, BuildHasherDefault<IdentityHasher>>,
+    /// How two-item behaviours query, and π of the joint input (empty for the sum).
+    pair_query: PairQuery,
+    pi: Vec<usize>,
+    /// The queries of the joint pairs met so far, by their two rows.
+    joint_queries: Mutex<JointQueries>,
     /// V rows of keys and queries.
     rows: Vec<RowTables>,
     /// vs: the V values through the output layer (bias left out).
@@ -70,6 +83,7 @@ impl CompiledModel {
         vocabulary: &Vocabulary,
         embedder: Arc<dyn IdentityEmbedder>,
         init_seed: u64,
+        pair_query: PairQuery,
     ) -> Self {
         let dim = vocabulary.identity_dim();
         let mut model = Self {
@@ -82,7 +96,14 @@ impl CompiledModel {
             describer: None,
             warned: AtomicBool::new(false),
             identities: Vec::new(),
+            vectors: Vec::new(),
             index: HashMap::default(),
+            pair_query,
+            pi: match pair_query {
+                PairQuery::Sum => Vec::new(),
+                PairQuery::Joint => permutation(dim),
+            },
+            joint_queries: Mutex::default(),
             rows: Vec::new(),
             values: Vec::new(),
             scores: Vec::new(),
@@ -186,11 +207,19 @@ impl CompiledModel {
                 continue;
             }
             if let Some(second) = behaviour.second_target() {
-                // A two-item query q(c₁) + q(c₂) scores S[c₁, j] + S[c₂, j].
                 let Some(c) = self.row(second) else {
                     self.slow_logits(state, std::slice::from_ref(behaviour), &mut emit);
                     continue;
                 };
+                if self.pair_query == PairQuery::Joint {
+                    let query = self.joint_query(b, c);
+                    let pairs = item_rows
+                        .iter()
+                        .map(|&j| (dot(&query, &self.rows[j].key), self.values[j]));
+                    emit(attend(pairs) + self.out_bias);
+                    continue;
+                }
+                // A two-item query q(c₁) + q(c₂) scores S[c₁, j] + S[c₂, j].
                 let (first, second) = (&self.scores[b * v..], &self.scores[c * v..]);
                 let pairs = item_rows
                     .iter()
@@ -233,10 +262,28 @@ impl CompiledModel {
             .map(|&at| at as usize * self.num_attributes + attribute)
     }
 
+    /// The (scaled) query of the joint pair of known rows `b` and `c`, computed once.
+    fn joint_query(&self, b: usize, c: usize) -> Arc<Vec<f32>> {
+        let mut cache = self
+            .joint_queries
+            .lock()
+            .expect("the joint-query cache is never poisoned");
+        let attrs = self.num_attributes;
+        let features = |row: usize| {
+            let attribute = mead_abstraction::Attribute((row % attrs) as u8);
+            item_features(&self.vectors[row / attrs], attribute, attrs)
+        };
+        Arc::clone(cache.entry((b, c)).or_insert_with(|| {
+            let x = joint_features(&features(b), &features(c), &self.pi);
+            Arc::new(self.weights.row_tables(&x).0.query)
+        }))
+    }
+
     /// Appends an identity's rows (without touching the score tables).
     fn push_identity(&mut self, identity: Identity, vector: &[f32]) {
         let at = u32::try_from(self.identities.len()).expect("fewer than 2³² identities");
         self.identities.push(identity);
+        self.vectors.push(vector.to_vec());
         self.index.insert(identity, at);
         for attribute in 0..self.num_attributes {
             let attribute = mead_abstraction::Attribute(attribute as u8);
@@ -312,6 +359,23 @@ impl CompiledModel {
         let mut fresh = FreshRows::default();
         let items: Vec<RowRef> = state.items().iter().map(|&x| fresh.find(self, x)).collect();
         for behaviour in behaviours {
+            if let (PairQuery::Joint, Some(second)) = (self.pair_query, behaviour.second_target()) {
+                let x = joint_features(
+                    &fresh.features(self, behaviour.target()),
+                    &fresh.features(self, second),
+                    &self.pi,
+                );
+                let query = self.weights.row_tables(&x).0.query;
+                let pairs: Vec<(f32, f32)> = items
+                    .iter()
+                    .map(|&item| {
+                        let key = &fresh.tables(self, item).key;
+                        (dot(&query, key), fresh.value(self, item))
+                    })
+                    .collect();
+                emit(attend(pairs.iter().copied()) + self.out_bias);
+                continue;
+            }
             let queries: Vec<RowRef> = behaviour
                 .changes()
                 .map(|c| fresh.find(self, c.target()))
@@ -355,18 +419,31 @@ impl FreshRows {
         if let Some(at) = self.rows.iter().position(|(x, _, _)| *x == item) {
             return RowRef::Fresh(at);
         }
-        let vector = match self.vectors.iter().find(|(id, _)| *id == item.identity) {
-            Some((_, vector)) => vector,
-            None => {
-                let vector = model.fresh_vector(item.identity, &|id| model.describe(id));
-                self.vectors.push((item.identity, vector));
-                &self.vectors[self.vectors.len() - 1].1
-            }
-        };
-        let x = item_features(vector, item.attribute, model.num_attributes);
+        let x = self.features(model, item);
         let (tables, value) = model.weights.row_tables(&x);
         self.rows.push((item, tables, value));
         RowRef::Fresh(self.rows.len() - 1)
+    }
+
+    /// The input vector of `item`: its identity's vector (the model's, or computed for this
+    /// call) and its attribute block.
+    fn features(&mut self, model: &CompiledModel, item: Item) -> Vec<f32> {
+        let known = model
+            .index
+            .get(&item.identity)
+            .map(|&at| &model.vectors[at as usize]);
+        let vector = match known {
+            Some(vector) => vector,
+            None => match self.vectors.iter().position(|(id, _)| *id == item.identity) {
+                Some(at) => &self.vectors[at].1,
+                None => {
+                    let vector = model.fresh_vector(item.identity, &|id| model.describe(id));
+                    self.vectors.push((item.identity, vector));
+                    &self.vectors[self.vectors.len() - 1].1
+                }
+            },
+        };
+        item_features(vector, item.attribute, model.num_attributes)
     }
 
     fn tables<'a>(&'a self, model: &'a CompiledModel, row: RowRef) -> &'a RowTables {
@@ -421,7 +498,16 @@ impl Clone for CompiledModel {
             describer: self.describer.clone(),
             warned: AtomicBool::new(self.warned.load(Ordering::Relaxed)),
             identities: self.identities.clone(),
+            vectors: self.vectors.clone(),
             index: self.index.clone(),
+            pair_query: self.pair_query,
+            pi: self.pi.clone(),
+            joint_queries: Mutex::new(
+                self.joint_queries
+                    .lock()
+                    .expect("the joint-query cache is never poisoned")
+                    .clone(),
+            ),
             rows: self.rows.clone(),
             values: self.values.clone(),
             scores: self.scores.clone(),
@@ -474,10 +560,17 @@ mod tests {
 
     /// A paper-sized model with random weights whose vocabulary holds identities `ids`.
     fn model(kind: IdentityEmbeddingKind, ids: &[u32]) -> AttentionModel {
-        let config = AttentionConfig {
-            identity_embedding: kind,
-            ..AttentionConfig::default()
-        };
+        model_of(
+            AttentionConfig {
+                identity_embedding: kind,
+                ..AttentionConfig::default()
+            },
+            ids,
+        )
+    }
+
+    /// A model of `config` with random weights whose vocabulary holds identities `ids`.
+    fn model_of(config: AttentionConfig, ids: &[u32]) -> AttentionModel {
         let embedder = Arc::new(HashedTextEmbedder::new(config.identity_dim));
         let mut m = AttentionModel::new(config, NUM_ATTRIBUTES, embedder).unwrap();
         let grow = random_pairs(9, 50, ids, 4);
@@ -534,6 +627,45 @@ mod tests {
             let diff = max_diff(&m, &c, &fresh);
             assert!(diff < 1e-5, "{kind:?} unknown: max |Δlogit| = {diff}");
         }
+    }
+
+    #[test]
+    fn joint_pairs_agree_with_the_burn_forward() {
+        let joint = AttentionConfig {
+            pair_query: PairQuery::Joint,
+            ..AttentionConfig::default()
+        };
+        let ids = [1, 2, 3, 4, 5, 6];
+        let m = model_of(joint, &ids);
+        let c = m.compile().with_describer(Arc::new(describe));
+        let pairs = with_second_changes(5, random_pairs(4, 300, &ids, 14), &ids);
+        let diff = max_diff(&m, &c, &pairs);
+        assert!(diff < 1e-5, "max |Δlogit| = {diff}");
+        let fresh = with_second_changes(6, random_pairs(7, 100, &[1, 2, 50], 6), &[3, 60]);
+        let diff = max_diff(&m, &c, &fresh);
+        assert!(diff < 1e-5, "unknown: max |Δlogit| = {diff}");
+        // The same weights under the sum query answer pairs otherwise, singles alike.
+        let sum = CompiledModel::new(
+            c.weights.clone(),
+            m.vocabulary(),
+            Arc::clone(m.embedder()),
+            m.init_seed(),
+            PairQuery::Sum,
+        );
+        let (mut parted, mut singles) = (0, 0);
+        for (x, b) in &pairs {
+            let (j, s) = (
+                c.logits(x, std::slice::from_ref(b)),
+                sum.logits(x, std::slice::from_ref(b)),
+            );
+            if b.is_two_item() {
+                parted += usize::from((j[0] - s[0]).abs() > 1e-4);
+            } else {
+                assert_eq!(j, s);
+                singles += 1;
+            }
+        }
+        assert!(singles > 0 && parted > 0);
     }
 
     #[test]

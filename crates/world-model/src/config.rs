@@ -20,6 +20,30 @@ pub enum IdentityEmbeddingKind {
     TrainableRandom,
 }
 
+/// How a two-item behaviour b = {c₁, c₂} queries the items (paper App. "Multi-Item
+/// Behaviours", which does not say).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PairQuery {
+    /// The default: q(c₁) + q(c₂), the sum of the two changes' queries (Q is linear, so the
+    /// pair's scores are the sum of theirs).
+    #[default]
+    Sum,
+    /// Ours: the pair is one input to the shared MLP, x(c₁) + π(x(c₂)) with π a fixed
+    /// permutation of each half's coordinates (so that which attribute goes with which
+    /// identity survives the sum), and its query is that input's — not linear in the two
+    /// changes', so "plank + 1" and "plank + 1, wood − 1" can part in one state. Needs the
+    /// frozen text identities.
+    Joint,
+}
+
+impl PairQuery {
+    /// Whether this is the default (left out of a written config).
+    pub fn is_sum(&self) -> bool {
+        *self == Self::Sum
+    }
+}
+
 /// Hyper-parameters of the discriminative attention model and of its fitting loop.
 ///
 /// `Default` gives the paper's values (App. "Model Architecture", "Model Fitting" and the
@@ -90,6 +114,10 @@ pub struct AttentionConfig {
     /// The burn backend that trains and runs the model (ours: Flex; NdArray in builds with
     /// the `ndarray` feature).
     pub backend: BackendKind,
+    /// How a two-item behaviour queries the items ([`PairQuery`]; the default, `sum`, is left
+    /// out of a written config).
+    #[serde(skip_serializing_if = "PairQuery::is_sum")]
+    pub pair_query: PairQuery,
 }
 
 impl Default for AttentionConfig {
@@ -115,6 +143,7 @@ impl Default for AttentionConfig {
             plateau_tolerance: 1e-6,
             plateau_repeat_tolerance: 0.0,
             backend: BackendKind::Flex,
+            pair_query: PairQuery::Sum,
         }
     }
 }
@@ -202,6 +231,14 @@ impl AttentionConfig {
             0.0,
             1.0,
         )?;
+        if self.pair_query == PairQuery::Joint
+            && self.identity_embedding != IdentityEmbeddingKind::FrozenText
+        {
+            return Err(ConfigError::new(
+                "pair_query",
+                "\"joint\" needs identity_embedding = \"frozen_text\"".to_owned(),
+            ));
+        }
         if !self.backend.is_built() {
             return Err(ConfigError::new(
                 "backend",
@@ -218,6 +255,22 @@ impl AttentionConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_joint_pair_query_needs_text_identities() {
+        let c = AttentionConfig {
+            pair_query: PairQuery::Joint,
+            identity_embedding: IdentityEmbeddingKind::TrainableRandom,
+            ..AttentionConfig::default()
+        };
+        let e = c.validate().unwrap_err();
+        assert!(e.to_string().contains("pair_query"), "{e}");
+        let text = AttentionConfig {
+            pair_query: PairQuery::Joint,
+            ..AttentionConfig::default()
+        };
+        assert!(text.validate().is_ok());
+    }
 
     #[test]
     fn a_backend_missing_from_the_build_is_refused_by_name() {

@@ -37,8 +37,12 @@ pub(crate) struct TrainingSet {
     pub lengths: Vec<u32>,
     /// `[pairs]` behaviour rows.
     pub behaviour_rows: Vec<u32>,
-    /// `[pairs]` the second change's row of a two-item behaviour.
+    /// `[pairs]` the second change's row of a two-item behaviour (with
+    /// [`PairQuery::Sum`](crate::PairQuery::Sum); none after [`join_pairs`](Self::join_pairs)).
     pub second_rows: Vec<Option<u32>>,
+    /// After [`join_pairs`](Self::join_pairs): the (first, second) vocabulary rows of each
+    /// distinct two-item behaviour, whose row is the vocabulary's size plus its index here.
+    pub joint: Vec<(u32, u32)>,
     /// `[pairs]` targets ρ(X, b).
     pub rho: Vec<f32>,
 }
@@ -76,6 +80,7 @@ impl TrainingSet {
             lengths: Vec::new(),
             behaviour_rows: Vec::new(),
             second_rows: Vec::new(),
+            joint: Vec::new(),
             rho: Vec::new(),
         };
         let row = |item| {
@@ -103,6 +108,24 @@ impl TrainingSet {
             set.rho.push(rho);
         }
         set
+    }
+
+    /// The same pairs with every two-item behaviour as one row of its own
+    /// ([`PairQuery::Joint`](crate::PairQuery::Joint)): the k-th distinct (first, second)
+    /// rows, in the order of the data, become row `vocabulary_rows + k`.
+    pub fn join_pairs(mut self, vocabulary_rows: usize) -> Self {
+        let mut index: std::collections::BTreeMap<(u32, u32), u32> = Default::default();
+        for (behaviour, second) in self.behaviour_rows.iter_mut().zip(&mut self.second_rows) {
+            if let Some(second) = second.take() {
+                let next = self.joint.len();
+                let k = *index.entry((*behaviour, second)).or_insert_with(|| {
+                    self.joint.push((*behaviour, second));
+                    u32::try_from(next).expect("fewer than 2³² pairs")
+                });
+                *behaviour = u32::try_from(vocabulary_rows).expect("fewer than 2³² rows") + k;
+            }
+        }
+        self
     }
 
     /// The number of pairs.
@@ -158,6 +181,7 @@ impl TrainingSet {
             lengths: self.lengths.clone(),
             behaviour_rows: self.behaviour_rows.iter().map(|&r| query(r)).collect(),
             second_rows: self.second_rows.iter().map(|r| r.map(query)).collect(),
+            joint: self.joint.clone(),
             rho: self.rho.clone(),
         };
         (compact, held)

@@ -45,6 +45,12 @@ pub enum WorldModelError {
         "the generative head embeds identities with frozen text only (`identity_embedding = \"frozen_text\"`)"
     )]
     GenerativeEmbedding,
+    /// The generative head was asked for a joint pair query, which only the discriminative
+    /// model has.
+    #[error(
+        "the generative head queries two-item behaviours by the sum only (`pair_query = \"sum\"`); \"joint\" is the discriminative model's"
+    )]
+    GenerativePairQuery,
     /// A file or folder could not be read or written.
     #[error("cannot {action} `{}`: {source}", path.display())]
     Io {

@@ -177,6 +177,9 @@ impl GenerativeModel {
         if config.identity_embedding != IdentityEmbeddingKind::FrozenText {
             return Err(WorldModelError::GenerativeEmbedding);
         }
+        if config.pair_query != crate::PairQuery::Sum {
+            return Err(WorldModelError::GenerativePairQuery);
+        }
         let vocabulary = Vocabulary::new(
             num_attributes,
             config.identity_dim,
@@ -796,8 +799,16 @@ mod tests {
         };
         let embedder = Arc::new(HashedTextEmbedder::new(config.identity_dim));
         assert!(matches!(
-            GenerativeModel::new(config, NUM_ATTRIBUTES, embedder),
+            GenerativeModel::new(config, NUM_ATTRIBUTES, embedder.clone()),
             Err(WorldModelError::GenerativeEmbedding)
+        ));
+        let joint = AttentionConfig {
+            pair_query: crate::PairQuery::Joint,
+            ..small_config()
+        };
+        assert!(matches!(
+            GenerativeModel::new(joint, NUM_ATTRIBUTES, embedder),
+            Err(WorldModelError::GenerativePairQuery)
         ));
     }
 }

@@ -161,6 +161,7 @@ mod tests {
             lengths: vec![0, 1, 3, 2],
             behaviour_rows: vec![1, 0, 1, 0],
             second_rows: vec![None, None, None, Some(1)],
+            joint: Vec::new(),
             rho: vec![0.3, 0.9, 0.1, 0.6],
         }
     }

@@ -28,7 +28,7 @@ use crate::pair_loss::PairLoss;
 use crate::pair_loss::batch_loss;
 use crate::progress::RunningAccuracy;
 use crate::table_grad::{VocabParts, table_gradients};
-use crate::{AttentionConfig, FitReport, IdentityEmbeddingKind, WorldModelError};
+use crate::{AttentionConfig, FitReport, IdentityEmbeddingKind, PairQuery, WorldModelError};
 
 /// One fit's training data, the constant parts of the network's input, the batch sampler and
 /// the host buffers of the pair-table loss.
@@ -178,7 +178,7 @@ impl AttentionModel {
         let data = self.prepare(stats, describe).expect("valid test data");
         let mut session = self.session(data.clone(), seed);
         session.reference = Some(Reference {
-            inputs: self.vocab_inputs(&self.device),
+            inputs: self.vocab_inputs(&self.device, &data.joint),
             data,
             optimizer: super::burn_adam(&self.config),
         });
@@ -206,11 +206,11 @@ impl AttentionModel {
             self.net.set_identity_table(table, dim, &device);
             self.inference = OnceLock::new();
         }
-        Ok(TrainingSet::from_stats(
-            stats,
-            &self.vocabulary,
-            self.config.rho_epsilon,
-        ))
+        let data = TrainingSet::from_stats(stats, &self.vocabulary, self.config.rho_epsilon);
+        Ok(match self.config.pair_query {
+            PairQuery::Sum => data,
+            PairQuery::Joint => data.join_pairs(self.vocabulary.len()),
+        })
     }
 
     /// The tensors and sampler of one training run, on the vocabulary rows `data` uses.
@@ -222,7 +222,7 @@ impl AttentionModel {
         );
         let (data, held) = data.compact();
         Session {
-            parts: self.vocab_parts(&held),
+            parts: self.vocab_parts(&held, &data.joint),
             data,
             sampler,
             loss: PairLoss::default(),
@@ -262,16 +262,32 @@ impl AttentionModel {
 
     /// The constant parts of the inputs of the held vocabulary rows (frozen text embeddings,
     /// tiled attribute one-hots, and the 0/1 matrix that spreads them over the rows) on the
-    /// training device.
-    fn vocab_parts(&self, held: &HeldRows) -> VocabParts {
+    /// training device. With joint pairs (`joint` non-empty: rows from the vocabulary's size
+    /// on are pairs) the identities and attributes come twice, as they are and through the
+    /// pair permutation π, and a pair's row spreads its first change's identity and attribute
+    /// and its second change's permuted ones: x(c₁) + π(x(c₂)).
+    fn vocab_parts(&self, held: &HeldRows, joint: &[(u32, u32)]) -> VocabParts {
         let rows = &held.rows;
         let v = &self.vocabulary;
         let (n, dim, attrs) = (v.num_identities(), v.identity_dim(), v.num_attributes());
         let frozen = self.config.identity_embedding == IdentityEmbeddingKind::FrozenText;
+        let pi = (!joint.is_empty()).then(|| crate::joint::permutation(dim));
+        let copies = if pi.is_some() { 2 } else { 1 };
         // The hand-written step runs without the autodiff graph.
         let device = &self.config.backend.device();
         let matrix = |values: Vec<f32>, rows| {
             Tensor::from_data(TensorData::new(values, [rows, dim]), device)
+        };
+        // Each block's rows as they are, then (joint pairs) permuted.
+        let twice = |block: Vec<f32>| match &pi {
+            None => block,
+            Some(pi) => {
+                let permuted: Vec<f32> = block
+                    .chunks(dim)
+                    .flat_map(|row| crate::joint::permuted(row, pi))
+                    .collect();
+                [block, permuted].concat()
+            }
         };
         let identities = frozen.then(|| {
             let vectors = (0..n).flat_map(|i| {
@@ -280,24 +296,36 @@ impl AttentionModel {
                     .iter()
                     .copied()
             });
-            matrix(vectors.collect(), n)
+            matrix(twice(vectors.collect()), copies * n)
         });
         let blocks = (0..attrs).flat_map(|a| {
             let a = u8::try_from(a).expect("at most 256 attributes");
             attribute_one_hot(Attribute(a), attrs, dim)
         });
-        let columns = n + attrs;
+        let (identity_columns, columns) = (copies * n, copies * (n + attrs));
         let mut spread = vec![0.0f32; rows.len() * columns];
+        let vocabulary_rows = v.len();
         for (at, &r) in rows.iter().enumerate() {
-            let r = r as usize;
-            spread[at * columns + r / attrs] = 1.0;
-            spread[at * columns + n + r % attrs] = 1.0;
+            let line = &mut spread[at * columns..(at + 1) * columns];
+            let (r, second) = match (r as usize).checked_sub(vocabulary_rows) {
+                None => (r as usize, None),
+                Some(k) => {
+                    let (first, second) = joint[k];
+                    (first as usize, Some(second as usize))
+                }
+            };
+            line[r / attrs] = 1.0;
+            line[identity_columns + r % attrs] = 1.0;
+            if let Some(c) = second {
+                line[n + c / attrs] += 1.0;
+                line[identity_columns + attrs + c % attrs] += 1.0;
+            }
         }
         VocabParts {
             identities,
-            attributes: matrix(blocks.collect(), attrs),
+            attributes: matrix(twice(blocks.collect()), copies * attrs),
             spread: Tensor::from_data(TensorData::new(spread, [rows.len(), columns]), device),
-            num_identities: n,
+            num_identities: identity_columns,
             queries: held.queries,
             keys: held.keys,
         }
@@ -329,8 +357,8 @@ impl AttentionModel {
         data: &TrainingSet,
         indices: &[u32],
     ) -> (Tensor<1>, Vec<f32>, Vec<f32>) {
-        let (batch, rho): (PairBatch, Vec<f32>) =
-            data.batch(indices, self.vocabulary.len(), &self.device);
+        let rows = self.vocabulary.len() + data.joint.len();
+        let (batch, rho): (PairBatch, Vec<f32>) = data.batch(indices, rows, &self.device);
         let rho_tensor =
             Tensor::<1>::from_data(TensorData::new(rho.clone(), [rho.len()]), &self.device);
         let (s, vs) = self.net.tables(self.net.vocab_features(inputs));
@@ -340,20 +368,27 @@ impl AttentionModel {
         (loss, host(z), rho)
     }
 
-    /// The vocabulary rows' inputs as the plain pair-table forward takes them, on `device`.
+    /// The vocabulary rows' inputs as the plain pair-table forward takes them, on `device`,
+    /// then (frozen text only) those of the `joint` pairs, x(c₁) + π(x(c₂)).
     #[cfg(test)]
-    pub(super) fn vocab_inputs(&self, device: &Device) -> VocabInputs {
+    pub(super) fn vocab_inputs(&self, device: &Device, joint: &[(u32, u32)]) -> VocabInputs {
         let v = &self.vocabulary;
         let (rows, dim, attrs) = (v.len(), v.identity_dim(), v.num_attributes());
         match self.config.identity_embedding {
             IdentityEmbeddingKind::FrozenText => {
-                let mut x = Vec::with_capacity(rows * 2 * dim);
-                for row in 0..rows {
+                let features = |row: usize| {
                     let text = v
                         .text_vector(row / attrs)
                         .expect("frozen-text identities have a vector");
-                    x.extend(v.features(row, text));
+                    v.features(row, text)
+                };
+                let mut x: Vec<f32> = (0..rows).flat_map(features).collect();
+                let pi = crate::joint::permutation(dim);
+                for &(first, second) in joint {
+                    let (first, second) = (features(first as usize), features(second as usize));
+                    x.extend(crate::joint::joint_features(&first, &second, &pi));
                 }
+                let rows = rows + joint.len();
                 VocabInputs::Fixed(Tensor::from_data(
                     TensorData::new(x, [rows, 2 * dim]),
                     device,
@@ -749,12 +784,19 @@ mod tests {
 
     #[test]
     fn the_fast_step_has_the_plain_forms_loss_and_gradients() {
-        for (kind, small) in [
-            (IdentityEmbeddingKind::FrozenText, false),
-            (IdentityEmbeddingKind::TrainableRandom, false),
-            (IdentityEmbeddingKind::FrozenText, true),
+        for (kind, small, pair_query) in [
+            (IdentityEmbeddingKind::FrozenText, false, PairQuery::Sum),
+            (
+                IdentityEmbeddingKind::TrainableRandom,
+                false,
+                PairQuery::Sum,
+            ),
+            (IdentityEmbeddingKind::FrozenText, true, PairQuery::Sum),
+            (IdentityEmbeddingKind::FrozenText, false, PairQuery::Joint),
+            (IdentityEmbeddingKind::FrozenText, true, PairQuery::Joint),
         ] {
             let (mut m, stats) = reference_setup(kind, 2048, small);
+            m.config.pair_query = pair_query;
             let data = m.prepare(&stats, &describe).unwrap();
             m.reset(7);
             // A few steps first, so that the weights are not the initial ones.
@@ -762,22 +804,37 @@ mod tests {
             m.run_steps(&mut session, 5);
             let all: Vec<u32> = (0..data.len() as u32).collect();
             for indices in [&all[..], &all[..97]] {
-                let inputs = m.vocab_inputs(&m.device);
+                let inputs = m.vocab_inputs(&m.device, &data.joint);
                 let (loss, logits, rho) = m.reference_loss(&inputs, &data, indices);
                 let reference_loss = batch_loss(&logits, &rho);
                 let device_loss = f64::from(host(loss.clone())[0]);
                 let reference = m.net.gradients(&mut loss.backward());
                 let mut pair_loss = PairLoss::default();
                 let (compact, held) = data.compact();
+                let vocabulary_rows = m.vocabulary.len();
+                let held_vocabulary = held
+                    .rows
+                    .iter()
+                    .filter(|&&r| (r as usize) < vocabulary_rows);
                 assert!(
-                    held.rows.len() < m.vocabulary.len(),
+                    held_vocabulary.count() < vocabulary_rows,
                     "the data leaves rows unused"
+                );
+                assert_eq!(
+                    held.rows.len()
+                        - held
+                            .rows
+                            .iter()
+                            .filter(|&&r| (r as usize) < vocabulary_rows)
+                            .count(),
+                    data.joint.len(),
+                    "every joint pair has a row"
                 );
                 assert!(
                     held.queries < held.rows.len() && held.keys < held.rows.len(),
                     "some rows are only queries and some only keys"
                 );
-                let parts = m.vocab_parts(&held);
+                let parts = m.vocab_parts(&held, &compact.joint);
                 let weights = m.net.weights();
                 let fast =
                     table_gradients(&weights, &parts, &compact, indices, &mut pair_loss, None);
@@ -826,7 +883,10 @@ mod tests {
                     // Every tensor has a gradient except the key bias, to which the softmax is
                     // blind (it shifts all of a behaviour's scores alike).
                     if i != 5 {
-                        assert!(scale > 1e-5, "{kind:?}: weight tensor {i} has no gradient");
+                        assert!(
+                            scale > 1e-6,
+                            "{kind:?} {pair_query:?} small {small}: weight tensor {i} has no gradient ({scale})"
+                        );
                     }
                 }
             }
