@@ -53,19 +53,21 @@ use crate::pair_loss::PairLoss;
 /// attribute's block·W₁_attr, with W₁ = [W₁_id; W₁_attr] split at the identity width.
 #[derive(Clone, Debug)]
 pub(crate) struct VocabParts {
-    /// Identity i's frozen text vector e_i (`[identities, identity_dim]`); `None` when the
-    /// identities come from the trainable table.
+    /// Identity i's frozen text vector e_i (`[identities, identity_dim]`, then the permuted
+    /// copies with joint pairs); `None` when the identities come from the trainable table.
     pub identities: Option<Tensor<2>>,
     /// Attribute a's block, its one-hot tiled to the identity width
-    /// (`[attributes, identity_dim]`).
+    /// (`[attributes, identity_dim]`, then the permuted copies with joint pairs).
     pub attributes: Tensor<2>,
     /// `[R, identities + attributes]`, one row per vocabulary row the tables hold (the rows a
     /// fit's data uses): the row of vocabulary row r holds a 1 at column r / attributes (its
     /// identity) and at identities + r mod attributes (its attribute), so P·Y, with Y the
     /// identities' e·W₁_id stacked on the attributes' block·W₁_attr, is each held row's X·W₁,
-    /// a sum of exactly two terms.
+    /// a sum of exactly two terms (a joint pair's row: four, its second change's from the
+    /// permuted copies).
     pub spread: Tensor<2>,
-    /// The number of identities.
+    /// The number of identity rows of the first layer's input (the identities, twice with
+    /// joint pairs: as they are, then permuted).
     pub num_identities: usize,
     /// Q, the query rows: the first Q held rows.
     pub queries: usize,
