@@ -269,7 +269,7 @@ pub fn run(o: &Options) -> Result<()> {
         "optimizer step {:.2} ms, {:.2} GFLOP/s = {:.0}% of the same-run GEMM ceiling\n  counted {:.1} MFLOP a step ({:.1} in matrix products, {:.2} pairs, {:.2} Adam); the plain form's products {:.1} MFLOP\n  ceiling: the step's {} products as plain burn matmuls {:.2} ms = {:.2} GFLOP/s; the plain form's ([V,d_in]x[d_in,H], [V,H]x[H,d_k] x3, [V,d_k]x[d_k,V], ...) {:.2} GFLOP/s (medians of {blocks} blocks)",
         step * 1e3,
         flops.total() / step / 1e9,
-        100.0 * (flops.total() / step) / (flops.gemm / ceiling),
+        100.0 * (flops.total() / step) / ceiling_rate,
         flops.total() / 1e6,
         flops.gemm / 1e6,
         flops.pairs / 1e6,

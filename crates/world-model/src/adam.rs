@@ -24,9 +24,8 @@ struct Moments {
 /// The Adam optimizer over the attention model's weights.
 #[derive(Clone, Debug)]
 pub(crate) struct Adam {
-    beta_1: f32,
-    beta_2: f32,
-    epsilon: f32,
+    /// The config's betas and ε (the learning rate comes with each step).
+    rule: Rule,
     /// Per weight tensor, in [`Weights::tensors_mut`] order.
     moments: Vec<Moments>,
 }
@@ -35,9 +34,12 @@ impl Adam {
     /// A fresh optimizer with the config's betas and ε.
     pub fn new(config: &AttentionConfig) -> Self {
         Self {
-            beta_1: config.adam_betas.0 as f32,
-            beta_2: config.adam_betas.1 as f32,
-            epsilon: config.adam_eps as f32,
+            rule: Rule {
+                beta_1: config.adam_betas.0 as f32,
+                beta_2: config.adam_betas.1 as f32,
+                epsilon: config.adam_eps as f32,
+                lr: 0.0,
+            },
             moments: Vec::new(),
         }
     }
@@ -53,10 +55,8 @@ impl Adam {
         helper: Option<&Helper>,
     ) {
         let rule = Rule {
-            beta_1: self.beta_1,
-            beta_2: self.beta_2,
-            epsilon: self.epsilon,
             lr: lr as f32,
+            ..self.rule
         };
         let mut tensors = weights.tensors_mut();
         let mut grads = grads.into_tensors();

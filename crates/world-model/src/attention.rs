@@ -242,13 +242,15 @@ impl AttentionModel {
                     second.resize(second.len() + d_in, 0.0);
                     second_weight.push(0.0);
                 }
-                (second_target, _) => {
+                (Some(t), None) => {
                     behaviour.extend(first);
-                    match second_target {
-                        Some(t) => second.extend(self.features(t, describe, inference)),
-                        None => second.resize(second.len() + d_in, 0.0),
-                    }
-                    second_weight.push(if second_target.is_some() { 1.0f32 } else { 0.0 });
+                    second.extend(self.features(t, describe, inference));
+                    second_weight.push(1.0f32);
+                }
+                (None, _) => {
+                    behaviour.extend(first);
+                    second.resize(second.len() + d_in, 0.0);
+                    second_weight.push(0.0);
                 }
             }
         }

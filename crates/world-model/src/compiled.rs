@@ -19,8 +19,8 @@ use crate::{IdentityEmbeddingKind, PairQuery, Vocabulary};
 /// [`CompiledModel`] meets without an [`extend`](CompiledModel::extend).
 pub type Describer = Arc<dyn Fn(Identity) -> String + Send + Sync>;
 
-/// The scaled queries of joint pairs, by their two rows.
-type JointQueries = HashMap<(usize, usize), Arc<Vec<f32>>>;
+/// The scores of joint pairs against every row, by the pair's two rows.
+type JointScores = HashMap<(usize, usize), Arc<Vec<f32>>>;
 
 /// Below this, the exp-table's denominator has underflowed and the scores are redone exactly.
 const TINY: f32 = 1e-30;
@@ -37,7 +37,7 @@ const TINY: f32 = 1e-30;
 /// q(c₁) + q(c₂) (paper App. "Multi-Item Behaviours"; Q is linear), so its scores are
 /// S[c₁, j] + S[c₂, j], attended with one exact softmax; with
 /// [`PairQuery::Joint`](crate::PairQuery::Joint) its query is that of the joint input
-/// x(c₁) + π(x(c₂)), computed on first use and kept. The raw weights are kept too: [`extend`](Self::extend)
+/// x(c₁) + π(x(c₂)), its scores against every row computed on first use and kept. The raw weights are kept too: [`extend`](Self::extend)
 /// adds the rows and columns of a new identity (all its attributes) by running the MLP and
 /// projections in plain Rust, and an identity that was never added is embedded on the fly
 /// for each call (correct, just slower). Its description comes from the
@@ -63,8 +63,9 @@ pub struct CompiledModel {
     /// How two-item behaviours query, and π of the joint input (empty for the sum).
     pair_query: PairQuery,
     pi: Vec<usize>,
-    /// The queries of the joint pairs met so far, by their two rows.
-    joint_queries: Mutex<JointQueries>,
+    /// The score rows (against all V rows) of the joint pairs met so far, by their two rows;
+    /// emptied when rows are added.
+    joint_scores: Mutex<JointScores>,
     /// V rows of keys and queries.
     rows: Vec<RowTables>,
     /// vs: the V values through the output layer (bias left out).
@@ -103,7 +104,7 @@ impl CompiledModel {
                 PairQuery::Sum => Vec::new(),
                 PairQuery::Joint => permutation(dim),
             },
-            joint_queries: Mutex::default(),
+            joint_scores: Mutex::default(),
             rows: Vec::new(),
             values: Vec::new(),
             scores: Vec::new(),
@@ -212,10 +213,8 @@ impl CompiledModel {
                     continue;
                 };
                 if self.pair_query == PairQuery::Joint {
-                    let query = self.joint_query(b, c);
-                    let pairs = item_rows
-                        .iter()
-                        .map(|&j| (dot(&query, &self.rows[j].key), self.values[j]));
+                    let scores = self.joint_scores(b, c);
+                    let pairs = item_rows.iter().map(|&j| (scores[j], self.values[j]));
                     emit(attend(pairs) + self.out_bias);
                     continue;
                 }
@@ -262,12 +261,13 @@ impl CompiledModel {
             .map(|&at| at as usize * self.num_attributes + attribute)
     }
 
-    /// The (scaled) query of the joint pair of known rows `b` and `c`, computed once.
-    fn joint_query(&self, b: usize, c: usize) -> Arc<Vec<f32>> {
+    /// The scores against every row of the joint pair of known rows `b` and `c` (its scaled
+    /// query · each row's key), computed once.
+    fn joint_scores(&self, b: usize, c: usize) -> Arc<Vec<f32>> {
         let mut cache = self
-            .joint_queries
+            .joint_scores
             .lock()
-            .expect("the joint-query cache is never poisoned");
+            .expect("the joint-score cache is never poisoned");
         let attrs = self.num_attributes;
         let features = |row: usize| {
             let attribute = mead_abstraction::Attribute((row % attrs) as u8);
@@ -275,7 +275,8 @@ impl CompiledModel {
         };
         Arc::clone(cache.entry((b, c)).or_insert_with(|| {
             let x = joint_features(&features(b), &features(c), &self.pi);
-            Arc::new(self.weights.row_tables(&x).0.query)
+            let query = self.weights.row_tables(&x).0.query;
+            Arc::new(self.rows.iter().map(|row| dot(&query, &row.key)).collect())
         }))
     }
 
@@ -296,6 +297,11 @@ impl CompiledModel {
 
     /// Recomputes S and E after rows `known..` were added (the old block of S is kept).
     fn rebuild_scores(&mut self, known: usize) {
+        // The joint pairs' score rows lack the new rows' columns.
+        self.joint_scores
+            .get_mut()
+            .expect("the joint-score cache is never poisoned")
+            .clear();
         let v = self.rows.len();
         let mut scores = vec![0.0; v * v];
         for b in 0..v {
@@ -502,10 +508,10 @@ impl Clone for CompiledModel {
             index: self.index.clone(),
             pair_query: self.pair_query,
             pi: self.pi.clone(),
-            joint_queries: Mutex::new(
-                self.joint_queries
+            joint_scores: Mutex::new(
+                self.joint_scores
                     .lock()
-                    .expect("the joint-query cache is never poisoned")
+                    .expect("the joint-score cache is never poisoned")
                     .clone(),
             ),
             rows: self.rows.clone(),
