@@ -1,15 +1,16 @@
 //! A smoke-sized experiment end to end (configs/smoke.toml): the run folder's files and their
 //! schema, determinism (same config and seed, same metrics.jsonl), and refusing, resuming and
-//! restarting an existing run folder; and the PPO baseline's run (configs/smoke-ppo.toml).
+//! restarting an existing run folder; and the baselines' runs (configs/smoke-ppo.toml,
+//! configs/smoke-dreamer.toml).
 
 use std::path::{Path, PathBuf};
 
 use mead_experiments::{
-    CHECKPOINT_DIR, CONFIG_FILE, CURVE_FILE, DONE_FILE, EPISODES_FILE, EPISODES_HEADER, Existing,
-    ExperimentConfig, GRAPH_FILE, METRICS_FILE, MetricsLine, PPO_DIR, RunOptions, TIMING_FILE,
-    run_experiment, run_seed,
+    CHECKPOINT_DIR, CONFIG_FILE, CURVE_FILE, DONE_FILE, DREAMER_DIR, EPISODES_FILE,
+    EPISODES_HEADER, Existing, ExperimentConfig, GRAPH_FILE, METRICS_FILE, MetricsLine, PPO_DIR,
+    RunOptions, TIMING_FILE, run_experiment, run_seed,
 };
-use mead_low_level::PPO_FILE;
+use mead_low_level::{DREAMER_FILE, PPO_FILE};
 
 fn smoke(sets: &[&str]) -> ExperimentConfig {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/smoke.toml");
@@ -137,16 +138,20 @@ fn an_existing_run_is_refused_resumed_or_restarted_never_overwritten() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
-#[test]
-fn a_ppo_baseline_smoke_run_writes_its_files_and_repeats_exactly() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/smoke-ppo.toml");
-    let config = ExperimentConfig::load(&path, &[]).expect("the PPO smoke config loads");
-    let a = out_dir("ppo-a");
-    let b = out_dir("ppo-b");
+/// Runs the baseline smoke config `file` (run name `name`) twice and checks its files, its
+/// metrics and that the two runs agree exactly; `saved` is the learner's file in the
+/// checkpoint folder.
+fn baseline_smoke_run(file: &str, name: &str, saved: &Path) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../configs")
+        .join(file);
+    let config = ExperimentConfig::load(&path, &[]).expect("the smoke config loads");
+    let a = out_dir(&format!("{name}-a"));
+    let b = out_dir(&format!("{name}-b"));
     let curve = run_experiment(&config, &options(&a, Existing::Refuse)).unwrap();
     assert!(curve.exists());
     run_seed(&config, 0, &options(&b, Existing::Refuse)).unwrap();
-    let dir = a.join("smoke-ppo/0");
+    let dir = a.join(name).join("0");
     for file in [
         CONFIG_FILE,
         METRICS_FILE,
@@ -156,12 +161,7 @@ fn a_ppo_baseline_smoke_run_writes_its_files_and_repeats_exactly() {
     ] {
         assert!(dir.join(file).exists(), "{file} missing");
     }
-    assert!(
-        dir.join(CHECKPOINT_DIR)
-            .join(PPO_DIR)
-            .join(PPO_FILE)
-            .exists()
-    );
+    assert!(dir.join(CHECKPOINT_DIR).join(saved).exists(), "{saved:?}");
     let metrics = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
     let lines: Vec<MetricsLine> = metrics
         .lines()
@@ -181,11 +181,29 @@ fn a_ppo_baseline_smoke_run_writes_its_files_and_repeats_exactly() {
         1 + 2 * 3,
         "three evaluation episodes per round"
     );
-    let read = |d: &Path, f: &str| std::fs::read_to_string(d.join("smoke-ppo/0").join(f)).unwrap();
+    let read = |d: &Path, f: &str| std::fs::read_to_string(d.join(name).join("0").join(f)).unwrap();
     assert_eq!(read(&a, METRICS_FILE), read(&b, METRICS_FILE));
     assert_eq!(read(&a, EPISODES_FILE), read(&b, EPISODES_FILE));
     std::fs::remove_dir_all(&a).unwrap();
     std::fs::remove_dir_all(&b).unwrap();
+}
+
+#[test]
+fn a_ppo_baseline_smoke_run_writes_its_files_and_repeats_exactly() {
+    baseline_smoke_run(
+        "smoke-ppo.toml",
+        "smoke-ppo",
+        &Path::new(PPO_DIR).join(PPO_FILE),
+    );
+}
+
+#[test]
+fn a_dreamer_baseline_smoke_run_writes_its_files_and_repeats_exactly() {
+    baseline_smoke_run(
+        "smoke-dreamer.toml",
+        "smoke-dreamer",
+        &Path::new(DREAMER_DIR).join(DREAMER_FILE),
+    );
 }
 
 #[test]

@@ -25,8 +25,11 @@
 //!   the scripted expert, next to the real game (lite/real ratios) when `nle` and `minihack`
 //!   are importable, and the crafting tasks.
 //! - `bench ppo [--steps N] [--envs N]`: PPO's frames/s and updates/s on a probe environment.
+//! - `bench dreamer [--size S] [--steps N] [--starts N]`: Dreamer-v3's training steps/s at a model size on
+//!   the Freeze-Wand Ab-MDP, and the frames/s its train ratio allows.
 
 mod args;
+mod bench_dreamer;
 mod bench_envs;
 mod bench_mead;
 mod bench_ppo;
@@ -99,7 +102,11 @@ commands:
       and the crafting tasks
   bench ppo [--steps N] [--envs N]
       PPO's environment frames/s and updates/s on a probe environment with the default
-      hyper-parameters, against random actions on the same environment";
+      hyper-parameters, against random actions on the same environment
+  bench dreamer [--size tiny|xs|s|m|l|xl] [--steps N] [--starts N]
+      Dreamer-v3's training step (world model, imagination, actor-critic) at a model size
+      (default s) on the Freeze-Wand Ab-MDP, and the environment frames/s the train ratio
+      allows, against random actions on the same Ab-MDP";
 
 /// The workspace root (xtask lives one level below it).
 fn root() -> PathBuf {
@@ -190,8 +197,9 @@ fn main() -> Result<()> {
         }
         ["bench", "mead", ..] => bench_mead::run(&bench_mead::Options::parse(&args[2..])?),
         ["bench", "ppo", ..] => bench_ppo::run(&bench_ppo::Options::parse(&args[2..])?),
+        ["bench", "dreamer", ..] => bench_dreamer::run(&bench_dreamer::Options::parse(&args[2..])?),
         ["bench", other, ..] => {
-            bail!("unknown benchmark {other:?}; known: envs, mead, ppo\n\n{USAGE}")
+            bail!("unknown benchmark {other:?}; known: envs, mead, ppo, dreamer\n\n{USAGE}")
         }
         ["help" | "--help" | "-h"] | [] => {
             println!("{USAGE}");

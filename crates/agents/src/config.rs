@@ -9,8 +9,8 @@ use mead_world_model::AttentionConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    CountConfig, ExpertConfig, KMeansConfig, PlannerKind, PpoBaselineConfig, agent_kind,
-    learner_kind,
+    CountConfig, DreamerBaselineConfig, ExpertConfig, KMeansConfig, PlannerKind, PpoBaselineConfig,
+    agent_kind, learner_kind,
 };
 
 /// `[agent]`: which agent runs, its schedule, and what every kind shares.
@@ -94,11 +94,21 @@ pub struct AgentsConfig {
     pub kmeans: KMeansConfig,
     /// The PPO baseline (`agent.kind = "ppo"`).
     pub ppo: PpoBaselineConfig,
+    /// The Dreamer baseline (`agent.kind = "dreamer"`); written out only where it differs
+    /// from the defaults, so configs resolved before it existed read back the same.
+    #[serde(skip_serializing_if = "DreamerBaselineConfig::is_default")]
+    pub dreamer: DreamerBaselineConfig,
     /// The data-collecting expert (`agent.kind = "expert_data"`).
     pub expert: ExpertConfig,
 }
 
 impl AgentsConfig {
+    /// The name of every section, as an experiment file spells it (some are written out only
+    /// where they differ from the defaults).
+    pub const SECTIONS: &'static [&'static str] = &[
+        "agent", "mcts", "dijkstra", "model", "count", "kmeans", "ppo", "dreamer", "expert",
+    ];
+
     /// Checks every section with its own `validate`, then what the agent kind asks of them;
     /// the error names the key as the TOML spells it ("mcts.epsilon").
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -109,6 +119,7 @@ impl AgentsConfig {
         self.count.validate().map_err(|e| e.within("count"))?;
         self.kmeans.validate().map_err(|e| e.within("kmeans"))?;
         self.ppo.validate().map_err(|e| e.within("ppo"))?;
+        self.dreamer.validate().map_err(|e| e.within("dreamer"))?;
         self.expert.validate().map_err(|e| e.within("expert"))?;
         (agent_kind(&self.agent.kind)?.check)(self)
     }
@@ -140,6 +151,23 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_section_list_names_every_section() {
+        let mut config = AgentsConfig::default();
+        config.dreamer.num_envs = 2;
+        let value = serde_json::to_value(&config).unwrap();
+        let mut keys: Vec<&str> = value
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        let mut sections = AgentsConfig::SECTIONS.to_vec();
+        keys.sort_unstable();
+        sections.sort_unstable();
+        assert_eq!(keys, sections);
+    }
+
+    #[test]
     fn the_defaults_are_valid_and_errors_name_the_section_and_key() {
         AgentsConfig::default().validate().unwrap();
         let mut c = AgentsConfig::default();
@@ -151,7 +179,7 @@ mod tests {
         c.agent.eval_episodes = 0;
         assert_eq!(c.validate().unwrap_err().key, "agent.eval_episodes");
         let mut c = AgentsConfig::default();
-        c.agent.kind = "dreamer".into();
+        c.agent.kind = "muzero".into();
         let err = c.validate().unwrap_err();
         assert_eq!(err.key, "agent.kind");
         assert!(

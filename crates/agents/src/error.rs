@@ -29,6 +29,9 @@ pub enum AgentError {
     /// The PPO learner failed (or refused its config).
     #[error("PPO: {0}")]
     Ppo(#[from] mead_low_level::PpoError),
+    /// The Dreamer learner failed (or refused its config).
+    #[error("Dreamer: {0}")]
+    Dreamer(#[from] mead_low_level::DreamerError),
     /// The world model failed.
     #[error("world model: {0}")]
     Model(#[from] mead_world_model::WorldModelError),

@@ -37,6 +37,7 @@ pub const AGENT_KINDS: &[AgentKind] = &[
     crate::mead::MEAD,
     crate::random_explore::RANDOM_EXPLORE,
     crate::ppo_baseline::PPO,
+    crate::dreamer_baseline::DREAMER,
     crate::expert_data::EXPERT_DATA,
 ];
 

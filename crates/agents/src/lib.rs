@@ -44,8 +44,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod abmdp_learning_env;
 mod checkpoint;
 mod config;
+mod dreamer_baseline;
 mod error;
 mod expert_data;
 mod explorer;
@@ -60,8 +62,10 @@ mod ppo_baseline;
 mod random_explore;
 mod rounds;
 
+pub use abmdp_learning_env::AbMdpLearningEnv;
 pub use checkpoint::{EnvCall, Logged};
 pub use config::{AgentSection, AgentsConfig, setting_differences};
+pub use dreamer_baseline::{DREAMER_DIR, DreamerAgent, DreamerBaselineConfig, Schedule};
 pub use error::AgentError;
 pub use expert_data::ExpertConfig;
 pub use explorer::{Explorer, ExplorerKind};
@@ -78,5 +82,5 @@ pub use mead::{
     PLANNERS, PlannerKind, RoundMetrics, RoundReport, RoundSeconds, STATE_FILE, TraceStep,
 };
 pub use memory::{Corrected, EpisodeMemory};
-pub use ppo_baseline::{AbMdpLearningEnv, PPO_DIR, PpoAgent, PpoAgentConfig, PpoBaselineConfig};
+pub use ppo_baseline::{PPO_DIR, PpoAgent, PpoAgentConfig, PpoBaselineConfig};
 pub use rounds::RoundAgent;

@@ -1,17 +1,7 @@
 //! The paper's model-free baseline (App. "Baseline Methods"): PPO on the Ab-MDP, with a
 //! set-attention actor-critic over the abstract state.
 //!
-//! [`AbMdpLearningEnv`] wraps an Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`]:
-//!
-//! - **observation**: the items of [`AbstractEnv::state`] in its (sorted) order, as `max_items`
-//!   slots of `identity embedding ‖ attribute one-hot ‖ presence flag`; slots past the state's
-//!   items are zeros (presence 0). A state with more than `max_items` items is an error naming
-//!   the limit.
-//! - **action**: `slot × num_attributes + attribute`, the behaviour "give the slot's item this
-//!   attribute", legal exactly when `Behaviour::new(item, attribute)` is one of
-//!   [`AbstractEnv::candidates`] (candidates that change more than one item have no action).
-//! - **reward**: the environment's extrinsic reward ([`AbstractStep::reward`]); the episode
-//!   ends when the low-level episode does (terminated or truncated, as the low level says).
+//! The Ab-MDP is learned from through [`AbMdpLearningEnv`].
 //!
 //! [`PpoAgent`] trains [`Ppo`] with [`Network::SetAttention`](mead_low_level::Network) on
 //! `num_envs` such copies in rounds, as MEAD runs: train for `frames_per_round` primitive
@@ -19,28 +9,26 @@
 //! `eval_episodes` fresh episodes on a separate evaluation Ab-MDP and report the same
 //! [`RoundReport`] as MEAD.
 
-use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 use std::sync::Arc;
 
 use mead_abstraction::config::{check_count, check_positive};
-use mead_abstraction::embedding::{HashedTextEmbedder, IdentityEmbedder};
+use mead_abstraction::embedding::IdentityEmbedder;
 use mead_abstraction::rng::{ComponentRng, component_rng};
-use mead_abstraction::{
-    AbMdpError, AbstractEnv, AbstractStep, Attribute, Behaviour, ConfigError, EnvError, Goal,
-    Identity, Item,
-};
+use mead_abstraction::{AbstractEnv, ConfigError, Goal};
 use mead_low_level::{
-    LearningEnv, Network, Outcome, Ppo, PpoConfig, PpoError, SetAttentionConfig, SyncVecEnv,
-    TrainingSession,
+    LearningEnv, Network, Ppo, PpoConfig, PpoError, SetAttentionConfig, SyncVecEnv, TrainingSession,
 };
 use rand_chacha::rand_core::Rng as _;
 use serde::{Deserialize, Serialize};
 
+use crate::abmdp_learning_env::{baseline_embedder, baseline_seeds, learning_report, play_episode};
 use crate::{
-    AgentError, AgentKind, EvalEpisode, RoundAgent, RoundMetrics, RoundReport, RoundSeconds,
-    TraceStep,
+    AbMdpLearningEnv, AgentError, AgentKind, EvalEpisode, RoundAgent, RoundReport, TraceStep,
 };
+
+/// The key of the observation's item slots, named when a state has more items.
+const SLOTS_KEY: &str = "ppo.learner.network.set_attention.slots";
 
 /// The folder of a run that holds the PPO baseline's trained learner.
 pub const PPO_DIR: &str = "ppo";
@@ -114,11 +102,7 @@ pub(crate) const PPO: AgentKind = AgentKind {
     name: "ppo",
     about: "the paper's model-free baseline, PPO on the Ab-MDP, `[ppo]`",
     behaviour_seeds: |config, seed| {
-        // The evaluation Ab-MDP, then one per training copy.
-        let mut seeds = component_rng(seed, "ppo-baseline/behaviour-seeds");
-        (0..=config.ppo.num_envs)
-            .map(|_| seeds.next_u64())
-            .collect()
+        baseline_seeds(seed, "ppo-baseline/behaviour-seeds", config.ppo.num_envs)
     },
     check: |_| Ok(()),
     build: |config, mut abmdps, _goal: &Goal, seed| {
@@ -132,9 +116,7 @@ pub(crate) const PPO: AgentKind = AgentKind {
             max_items: p.max_items(),
             ppo: p.learner.clone(),
         };
-        let embedder = Arc::new(
-            HashedTextEmbedder::new(p.identity_dim).with_head_weight(p.identity_head_weight),
-        );
+        let embedder = baseline_embedder(p.identity_dim, p.identity_head_weight);
         Ok(Box::new(PpoAgent::new(
             abmdps,
             eval,
@@ -144,219 +126,6 @@ pub(crate) const PPO: AgentKind = AgentKind {
         )?))
     },
 };
-
-/// An Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`], counting the frames, transitions and
-/// episodes it runs: the observation is the state's items as `max_items` slots of identity
-/// embedding ‖ attribute one-hot ‖ presence flag, an action is (slot, new attribute), legal
-/// exactly when it names a candidate behaviour, and the reward is the environment's.
-pub struct AbMdpLearningEnv<A> {
-    abmdp: A,
-    embedder: Arc<dyn IdentityEmbedder>,
-    /// Identity embeddings, computed once per identity from the map's description.
-    embeddings: BTreeMap<Identity, Vec<f32>>,
-    max_items: usize,
-    num_attributes: usize,
-    frames: u64,
-    transitions: u64,
-    episodes: u64,
-    /// (identity, attribute, new attribute) of every behaviour seen to succeed.
-    discovered: BTreeSet<(Identity, Attribute, Attribute)>,
-    last: Option<AbstractStep>,
-}
-
-fn env_error(e: AbMdpError) -> EnvError {
-    match e {
-        AbMdpError::Env(e) => e,
-        other => EnvError::Backend {
-            context: "the Ab-MDP refused the PPO baseline's call".into(),
-            source: Box::new(other),
-        },
-    }
-}
-
-fn baseline_error(context: String, reason: String) -> EnvError {
-    EnvError::Backend {
-        context,
-        source: reason.into(),
-    }
-}
-
-impl<A: AbstractEnv> AbMdpLearningEnv<A> {
-    /// Wraps `abmdp`, embedding identities with `embedder`, for states of at most `max_items`
-    /// items.
-    pub fn new(
-        abmdp: A,
-        embedder: Arc<dyn IdentityEmbedder>,
-        max_items: usize,
-    ) -> Result<Self, AgentError> {
-        let num_attributes = abmdp.attributes().len();
-        if max_items == 0 || num_attributes == 0 || embedder.dim() == 0 {
-            return Err(AgentError::Config(format!(
-                "the PPO baseline needs max_items, attributes and an embedding width ≥ 1 (got {max_items}, {num_attributes}, {})",
-                embedder.dim()
-            )));
-        }
-        Ok(Self {
-            abmdp,
-            embedder,
-            embeddings: BTreeMap::new(),
-            max_items,
-            num_attributes,
-            frames: 0,
-            transitions: 0,
-            episodes: 0,
-            discovered: BTreeSet::new(),
-            last: None,
-        })
-    }
-
-    /// The width of one item slot: identity embedding, attribute one-hot, presence flag.
-    pub fn item_dim(&self) -> usize {
-        self.embedder.dim() + self.num_attributes + 1
-    }
-
-    /// The attributes of the object map (the choices per slot).
-    pub fn num_attributes(&self) -> usize {
-        self.num_attributes
-    }
-
-    /// Primitive steps taken so far.
-    pub fn frames(&self) -> u64 {
-        self.frames
-    }
-
-    /// Abstract transitions taken so far.
-    pub fn transitions(&self) -> u64 {
-        self.transitions
-    }
-
-    /// Episodes started so far.
-    pub fn episodes(&self) -> u64 {
-        self.episodes
-    }
-
-    /// The valid transitions (identity, attribute, new attribute) seen to succeed.
-    pub fn discovered(&self) -> &BTreeSet<(Identity, Attribute, Attribute)> {
-        &self.discovered
-    }
-
-    /// The abstract step of the last [`step`](LearningEnv::step), if any since the last reset.
-    pub fn last_step(&self) -> Option<&AbstractStep> {
-        self.last.as_ref()
-    }
-
-    /// The wrapped Ab-MDP.
-    pub fn abmdp(&self) -> &A {
-        &self.abmdp
-    }
-
-    /// The behaviour an action names in the current state, if it is legal.
-    fn behaviour(&self, action: usize) -> Option<Behaviour> {
-        let (slot, attribute) = (action / self.num_attributes, action % self.num_attributes);
-        let item = *self.abmdp.state().items().get(slot)?;
-        let b = Behaviour::new(item, Attribute(u8::try_from(attribute).ok()?));
-        self.abmdp.candidates().contains(&b).then_some(b)
-    }
-
-    /// Writes the current state's observation and action mask; with `need_action`, refuses a
-    /// state that allows no action.
-    fn observe(
-        &mut self,
-        obs: &mut [f32],
-        mask: &mut [bool],
-        need_action: bool,
-    ) -> Result<(), EnvError> {
-        let items: Vec<Item> = self.abmdp.state().items().to_vec();
-        if items.len() > self.max_items {
-            return Err(baseline_error(
-                format!(
-                    "the PPO baseline's observation holds at most {} items (`ppo.learner.network.set_attention.slots`)",
-                    self.max_items
-                ),
-                format!(
-                    "the state {} has {} items; raise ppo.learner.network.set_attention.slots",
-                    self.abmdp.state(),
-                    items.len()
-                ),
-            ));
-        }
-        let candidates: BTreeSet<Behaviour> = self.abmdp.candidates().into_iter().collect();
-        let (width, emb, a) = (self.item_dim(), self.embedder.dim(), self.num_attributes);
-        obs.fill(0.0);
-        mask.fill(false);
-        for (slot, item) in items.iter().enumerate() {
-            if !self.embeddings.contains_key(&item.identity) {
-                let description = self.abmdp.describe(item.identity);
-                self.embeddings
-                    .insert(item.identity, self.embedder.embed(&description));
-            }
-            let row = &mut obs[slot * width..(slot + 1) * width];
-            row[..emb].copy_from_slice(&self.embeddings[&item.identity]);
-            row[emb + usize::from(item.attribute.0)] = 1.0;
-            row[width - 1] = 1.0;
-            for (choice, legal) in mask[slot * a..(slot + 1) * a].iter_mut().enumerate() {
-                let to = Attribute(u8::try_from(choice).expect("at most 256 attributes"));
-                *legal = candidates.contains(&Behaviour::new(*item, to));
-            }
-        }
-        if need_action && !mask.contains(&true) {
-            return Err(baseline_error(
-                "the PPO baseline needs a single-item candidate behaviour".into(),
-                format!("the state {} offers none", self.abmdp.state()),
-            ));
-        }
-        Ok(())
-    }
-}
-
-impl<A: AbstractEnv> LearningEnv for AbMdpLearningEnv<A> {
-    fn obs_dim(&self) -> usize {
-        self.max_items * self.item_dim()
-    }
-
-    fn num_actions(&self) -> usize {
-        self.max_items * self.num_attributes
-    }
-
-    fn reset(&mut self, seed: u64, obs: &mut [f32], mask: &mut [bool]) -> Result<(), EnvError> {
-        self.abmdp.reset(seed).map_err(env_error)?;
-        self.episodes += 1;
-        self.last = None;
-        self.observe(obs, mask, true)
-    }
-
-    fn step(
-        &mut self,
-        action: usize,
-        obs: &mut [f32],
-        mask: &mut [bool],
-    ) -> Result<Outcome, EnvError> {
-        let Some(b) = self.behaviour(action) else {
-            return Err(baseline_error(
-                "the PPO baseline chose a masked action".into(),
-                format!(
-                    "action {action} is not a candidate in {}",
-                    self.abmdp.state()
-                ),
-            ));
-        };
-        let out = self.abmdp.step(&b).map_err(env_error)?;
-        self.frames += u64::from(out.frames);
-        self.transitions += 1;
-        if out.success {
-            self.discovered
-                .insert((b.item.identity, b.item.attribute, b.to));
-        }
-        let outcome = Outcome {
-            reward: out.reward as f32,
-            terminated: out.terminated,
-            truncated: out.truncated,
-        };
-        self.last = Some(out);
-        self.observe(obs, mask, !outcome.done())?;
-        Ok(outcome)
-    }
-}
 
 /// The PPO baseline's schedule and learner.
 #[derive(Clone, Debug)]
@@ -417,7 +186,8 @@ impl<A: AbstractEnv> PpoAgent<A> {
                 set.slots, config.max_items
             )));
         }
-        let wrap = |abmdp| AbMdpLearningEnv::new(abmdp, embedder.clone(), config.max_items);
+        let wrap =
+            |abmdp| AbMdpLearningEnv::new(abmdp, embedder.clone(), config.max_items, SLOTS_KEY);
         let envs = train.into_iter().map(wrap).collect::<Result<Vec<_>, _>>()?;
         let eval = wrap(eval)?;
         let mut train = SyncVecEnv::new(envs, seed);
@@ -456,44 +226,16 @@ impl<A: AbstractEnv> PpoAgent<A> {
     fn eval_episode(
         &mut self,
         seed: u64,
-        mut trace: Option<&mut Vec<TraceStep>>,
+        trace: Option<&mut Vec<TraceStep>>,
     ) -> Result<EvalEpisode, AgentError> {
-        let (d, a) = (self.eval.obs_dim(), self.eval.num_actions());
-        let (mut obs, mut mask) = (vec![0.0; d], vec![false; a]);
-        self.eval
-            .reset(seed, &mut obs, &mut mask)
-            .map_err(AbMdpError::from)?;
-        let mut ep = EvalEpisode::new(seed);
-        loop {
-            let action = if self.config.eval_greedy {
-                self.ppo.greedy_actions(&obs, &mask)?[0]
+        let (ppo, rng, greedy) = (&self.ppo, &mut self.eval_actions, self.config.eval_greedy);
+        play_episode(&mut self.eval, seed, trace, |obs, mask, _| {
+            Ok(if greedy {
+                ppo.greedy_actions(obs, mask)?[0]
             } else {
-                self.ppo
-                    .sample_actions(&obs, &mask, &mut self.eval_actions)?[0]
-            };
-            let state = self.eval.abmdp().state().clone();
-            let behaviour = self.eval.behaviour(action);
-            self.eval
-                .step(action, &mut obs, &mut mask)
-                .map_err(AbMdpError::from)?;
-            let out = self.eval.last_step().expect("a step was taken");
-            if let (Some(trace), Some(behaviour)) = (trace.as_deref_mut(), behaviour) {
-                trace.push(TraceStep {
-                    state,
-                    plan: None,
-                    behaviour,
-                    outcome: out.clone(),
-                });
-            }
-            ep.ret += out.reward;
-            ep.frames += out.frames;
-            ep.abstract_steps += 1;
-            if out.done() {
-                // As MEAD's evaluation: the environment paid its reward at the end.
-                ep.success = out.reward > 0.5;
-                return Ok(ep);
-            }
-        }
+                ppo.sample_actions(obs, mask, rng)?[0]
+            })
+        })
     }
 }
 
@@ -593,46 +335,36 @@ impl<A: AbstractEnv> PpoAgent<A> {
         started: std::time::Instant,
         trained: std::time::Instant,
     ) -> RoundReport {
-        let n = episodes.len().max(1) as f64;
-        let envs = self.train.envs();
-        let discovered: BTreeSet<_> = envs.iter().flat_map(|e| e.discovered().iter()).collect();
-        let metrics = RoundMetrics {
-            round: self.round,
-            frames: self.frames(),
-            eval_frames: self.eval_frames,
-            eval_success: episodes.iter().filter(|e| e.success).count() as f64 / n,
-            eval_return: episodes.iter().map(|e| e.ret).sum::<f64>() / n,
-            model_accuracy: 0.0,
+        learning_report(
+            self.round,
+            self.train.envs(),
+            self.eval_frames,
             fit_steps,
-            fit_resets: 0,
-            unique_transitions: discovered.len(),
-            pairs: 0,
-            transitions: envs.iter().map(AbMdpLearningEnv::transitions).sum(),
-            explore_episodes: envs.iter().map(AbMdpLearningEnv::episodes).sum(),
-            interrupted_episodes: 0,
-        };
-        // PPO's rollouts and gradient steps interleave: the whole training counts as fitting.
-        let seconds = RoundSeconds {
-            explore: 0.0,
-            fit: (trained - started).as_secs_f64(),
-            evaluate: trained.elapsed().as_secs_f64(),
-        };
-        RoundReport {
-            metrics,
             episodes,
-            seconds,
-        }
+            (started, trained),
+        )
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use std::collections::BTreeSet;
+
+    use mead_abstraction::Behaviour;
+    use mead_abstraction::embedding::HashedTextEmbedder;
+
     use super::*;
 
     const EMB: usize = 4;
 
     fn wrap<A: AbstractEnv>(abmdp: A, max_items: usize) -> AbMdpLearningEnv<A> {
-        AbMdpLearningEnv::new(abmdp, Arc::new(HashedTextEmbedder::new(EMB)), max_items).unwrap()
+        AbMdpLearningEnv::new(
+            abmdp,
+            Arc::new(HashedTextEmbedder::new(EMB)),
+            max_items,
+            SLOTS_KEY,
+        )
+        .unwrap()
     }
 
     fn freeze_wand() -> Box<dyn AbstractEnv> {

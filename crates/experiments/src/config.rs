@@ -190,11 +190,10 @@ fn table_of(value: &impl Serialize) -> Table {
 /// The config a table describes: the agent's sections (the keys of [`AgentsConfig`]) go to
 /// it, the rest to the experiment's own keys.
 fn deserialize(table: &Table, origin: &str) -> Result<ExperimentConfig, ExperimentError> {
-    let agent_keys = table_of(&AgentsConfig::default());
     let (agents, own): (Table, Table) = table
         .clone()
         .into_iter()
-        .partition(|(key, _)| agent_keys.contains_key(key));
+        .partition(|(key, _)| AgentsConfig::SECTIONS.contains(&key.as_str()));
     let mut config: ExperimentConfig = read(own, origin)?;
     config.agents = read(agents, origin)?;
     Ok(config)
@@ -460,7 +459,12 @@ mod tests {
             ("env.behaviour_items=2", "crafting tasks only"),
             ("env.python=\"/no/such/python\"", "env.python"),
             ("env.spawn_file=\"x.toml\"", "env.spawn_file"),
-            ("agent.kind=\"dreamer\"", "agent.kind"),
+            ("agent.kind=\"muzero\"", "agent.kind"),
+            ("dreamer.learner.horizon=0", "dreamer.learner.horizon"),
+            (
+                "dreamer.learner.encoder.heads=3",
+                "dreamer.learner.encoder.heads",
+            ),
             ("ppo.num_envs=0", "ppo.num_envs"),
             ("ppo.learner.gamma=1.5", "ppo.learner.gamma"),
             ("ppo.learner.learning_rate=0", "ppo.learner.learning_rate"),

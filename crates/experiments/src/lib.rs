@@ -66,7 +66,7 @@ pub use matrix::{Axis, AxisValue, Cell, MATRIX_REPORT_FILE, Matrix, SlurmSection
 pub use matrix_report::{
     CellSummary, matrix_report_markdown, summarize_matrix, write_matrix_report,
 };
-pub use mead_agents::{MODEL_DIR, PPO_DIR};
+pub use mead_agents::{DREAMER_DIR, MODEL_DIR, PPO_DIR};
 pub use plot::{Curve, comparison_svg, learning_curve_svg, mean_and_ci, transfer_svg};
 pub use provenance::{PROVENANCE_FILE, Provenance, read_provenance};
 pub use report::{Summary, report_markdown, report_table, summarize};

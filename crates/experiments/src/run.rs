@@ -204,12 +204,15 @@ fn check_stage(
             differs.push(format!("{key}: the stage's {b:?}, this run's {a:?}"));
         }
     }
-    // The sections that shape the learned model (the other's keys are ignored: `[ppo]` is
-    // the PPO baseline's network and learner, `[model]` MEAD's).
-    let (section, settings) = if ours.agent.kind == "ppo" {
-        ("ppo", setting_differences(&ours.ppo, &theirs.ppo))
-    } else {
-        ("model", setting_differences(&ours.model, &theirs.model))
+    // The section that shapes the learned model (the others' keys are ignored: `[ppo]` is
+    // the PPO baseline's network and learner, `[dreamer]` Dreamer's, `[model]` MEAD's).
+    let (section, settings) = match ours.agent.kind.as_str() {
+        "ppo" => ("ppo", setting_differences(&ours.ppo, &theirs.ppo)),
+        "dreamer" => (
+            "dreamer",
+            setting_differences(&ours.dreamer, &theirs.dreamer),
+        ),
+        _ => ("model", setting_differences(&ours.model, &theirs.model)),
     };
     for (key, stage_value, value) in settings {
         differs.push(format!(

@@ -17,6 +17,12 @@
 //! copies of a single [`LearningEnv`], each seeded from its own ChaCha stream of the run seed.
 //! The [`probes`] are the standard PPO debugging environments, one per part of the learner.
 //!
+//! [`Dreamer`] is Dreamer-v3 (Hafner et al., 2023) for the same masked discrete actions, on
+//! observations made of item slots (each ending in a presence flag): a set-attention encoder,
+//! an RSSM with categorical latents, two-hot symlog reward and critic heads, an actor-critic
+//! trained in imagination, sequence replay and [`DreamerConfig`]'s model sizes; see the
+//! [`dreamer`] module.
+//!
 //! Behaviour learning (paper §4.4): [`BehaviourLearningEnv`] turns a low-level environment
 //! seen through its object map ([`ObservedEnv`](mead_abstraction::ObservedEnv), of any
 //! family) into a [`LearningEnv`] whose episodes are attempts of one proposed behaviour b,
@@ -50,6 +56,7 @@ mod behaviour_learning;
 mod checkpoint;
 mod clip;
 mod config;
+pub mod dreamer;
 mod error;
 mod gae;
 mod init;
@@ -69,6 +76,10 @@ pub use behaviour_config::{BehaviourKind, BehavioursConfig};
 pub use behaviour_learning::{AttemptTally, BehaviourLearningEnv, FAILURE_REWARD, SUCCESS_REWARD};
 pub use checkpoint::{PPO_FILE, PPO_WEIGHTS_FILE};
 pub use config::{Activation, Network, PpoConfig, SetAttentionConfig};
+pub use dreamer::{
+    ACTOR_FILE, ActMode, CRITIC_FILE, DREAMER_FILE, Dreamer, DreamerConfig, DreamerError,
+    DreamerSession, DreamerSize, Filter, TrainStats, TrainStep, WORLD_MODEL_FILE,
+};
 pub use error::PpoError;
 pub use learn_behaviours::{BehaviourCurveRow, LearnedPolicy, learn_behaviours};
 pub use policy::PolicyOutput;

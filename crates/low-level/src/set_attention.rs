@@ -37,7 +37,11 @@ pub(crate) struct EncoderLayer {
 }
 
 impl EncoderLayer {
-    fn init(config: &SetAttentionConfig, rng: &mut ComponentRng, device: &Device) -> Self {
+    pub(crate) fn init(
+        config: &SetAttentionConfig,
+        rng: &mut ComponentRng,
+        device: &Device,
+    ) -> Self {
         let d = config.d_model;
         let sqrt2 = std::f64::consts::SQRT_2;
         Self {
@@ -54,7 +58,7 @@ impl EncoderLayer {
     }
 
     /// `x` is `[B, N, d]`; `key_bias` is `[B, 1, 1, N]`: 0 for an item, −1e9 for padding.
-    fn forward(&self, x: Tensor<3>, key_bias: Tensor<4>) -> Tensor<3> {
+    pub(crate) fn forward(&self, x: Tensor<3>, key_bias: Tensor<4>) -> Tensor<3> {
         let [b, n, d] = x.dims();
         let (h, dh) = (self.heads, d / self.heads);
         // Linear layers run on [B·N, d] (a 3-D Linear re-packs its weight per batch element).
@@ -88,8 +92,6 @@ pub(crate) struct SetActorCritic {
     critic_out: Linear,
     #[module(skip)]
     slots: usize,
-    #[module(skip)]
-    item_dim: usize,
     #[module(skip)]
     choices: usize,
     #[module(skip)]
@@ -128,7 +130,6 @@ impl SetActorCritic {
             critic_hidden: layer(rng, d, d, sqrt2, device),
             critic_out: layer(rng, d, 1, 1.0, device),
             slots: n,
-            item_dim,
             choices,
             d_model: d,
         }
@@ -138,26 +139,15 @@ impl SetActorCritic {
     /// `[B, N × item_dim]`.
     pub fn logits_and_values(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<1>) {
         let [b, _] = obs.dims();
-        let (n, f, d) = (self.slots, self.item_dim, self.d_model);
-        let items = obs.reshape([b * n, f]);
-        // The presence flag is each item vector's last value.
-        let present = items.clone().narrow(1, f - 1, 1).reshape([b, n]);
-        let slots = self
-            .slot_embedding
-            .val()
-            .unsqueeze_dim::<3>(0)
-            .expand([b, n, d]);
-        let x = self.embed.forward(items).reshape([b, n, d]) + slots;
-        let key_bias = present
-            .clone()
-            .sub_scalar(1.0)
-            .mul_scalar(-PADDING_SCORE)
-            .reshape([b, 1, 1, n]);
-        let x = self
-            .layers
-            .iter()
-            .fold(x, |x, l| l.forward(x, key_bias.clone()));
-        let x = self.norm.forward(x);
+        let (n, d) = (self.slots, self.d_model);
+        let (x, present) = encode_items(
+            &self.embed,
+            &self.slot_embedding,
+            &self.layers,
+            &self.norm,
+            obs,
+            n,
+        );
         let logits = self
             .actor
             .forward(x.clone().reshape([b * n, d]))
@@ -171,6 +161,35 @@ impl SetActorCritic {
             .reshape([b]);
         (logits, values)
     }
+}
+
+/// The set encoder's pass over observations `[B, N × item_dim]` of `slots` item vectors
+/// (each ending in its presence flag): item embedding plus slot embedding, the encoder
+/// layers with padding masked out as keys, the final norm. Returns the encodings `[B, N, d]`
+/// and the presence flags `[B, N]`.
+pub(crate) fn encode_items(
+    embed: &Linear,
+    slot_embedding: &Param<Tensor<2>>,
+    layers: &[EncoderLayer],
+    norm: &LayerNorm,
+    obs: Tensor<2>,
+    slots: usize,
+) -> (Tensor<3>, Tensor<2>) {
+    let [b, width] = obs.dims();
+    let (n, f) = (slots, width / slots);
+    let d = slot_embedding.dims()[1];
+    let items = obs.reshape([b * n, f]);
+    // The presence flag is each item vector's last value.
+    let present = items.clone().narrow(1, f - 1, 1).reshape([b, n]);
+    let slot = slot_embedding.val().unsqueeze_dim::<3>(0).expand([b, n, d]);
+    let x = embed.forward(items).reshape([b, n, d]) + slot;
+    let key_bias = present
+        .clone()
+        .sub_scalar(1.0)
+        .mul_scalar(-PADDING_SCORE)
+        .reshape([b, 1, 1, n]);
+    let x = layers.iter().fold(x, |x, l| l.forward(x, key_bias.clone()));
+    (norm.forward(x), present)
 }
 
 #[cfg(test)]

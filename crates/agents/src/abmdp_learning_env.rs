@@ -1,0 +1,339 @@
+//! [`AbMdpLearningEnv`]: the Ab-MDP as a [`LearningEnv`] for the baselines that learn on it
+//! directly (PPO, Dreamer), and what their rounds share. It wraps an Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`]:
+//!
+//! - **observation**: the items of [`AbstractEnv::state`] in its (sorted) order, as `max_items`
+//!   slots of `identity embedding ‖ attribute one-hot ‖ presence flag`; slots past the state's
+//!   items are zeros (presence 0). A state with more than `max_items` items is an error naming
+//!   the limit.
+//! - **action**: `slot × num_attributes + attribute`, the behaviour "give the slot's item this
+//!   attribute", legal exactly when `Behaviour::new(item, attribute)` is one of
+//!   [`AbstractEnv::candidates`] (candidates that change more than one item have no action).
+//! - **reward**: the environment's extrinsic reward ([`AbstractStep::reward`]); the episode
+//!   ends when the low-level episode does (terminated or truncated, as the low level says).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
+use std::time::Instant;
+
+use mead_abstraction::embedding::{HashedTextEmbedder, IdentityEmbedder};
+use mead_abstraction::rng::component_rng;
+use mead_abstraction::{
+    AbMdpError, AbstractEnv, AbstractStep, Attribute, Behaviour, EnvError, Identity, Item,
+};
+use mead_low_level::{LearningEnv, Outcome};
+use rand_chacha::rand_core::Rng as _;
+
+use crate::{AgentError, EvalEpisode, RoundMetrics, RoundReport, RoundSeconds, TraceStep};
+
+/// An Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`], counting the frames, transitions and
+/// episodes it runs: the observation is the state's items as `max_items` slots of identity
+/// embedding ‖ attribute one-hot ‖ presence flag, an action is (slot, new attribute), legal
+/// exactly when it names a candidate behaviour, and the reward is the environment's.
+pub struct AbMdpLearningEnv<A> {
+    abmdp: A,
+    embedder: Arc<dyn IdentityEmbedder>,
+    /// Identity embeddings, computed once per identity from the map's description.
+    embeddings: BTreeMap<Identity, Vec<f32>>,
+    max_items: usize,
+    /// The config key that sets `max_items`, for the error when a state has more items.
+    slots_key: &'static str,
+    num_attributes: usize,
+    frames: u64,
+    transitions: u64,
+    episodes: u64,
+    /// (identity, attribute, new attribute) of every behaviour seen to succeed.
+    discovered: BTreeSet<(Identity, Attribute, Attribute)>,
+    last: Option<AbstractStep>,
+}
+
+fn env_error(e: AbMdpError) -> EnvError {
+    match e {
+        AbMdpError::Env(e) => e,
+        other => EnvError::Backend {
+            context: "the Ab-MDP refused the baseline's call".into(),
+            source: Box::new(other),
+        },
+    }
+}
+
+fn baseline_error(context: String, reason: String) -> EnvError {
+    EnvError::Backend {
+        context,
+        source: reason.into(),
+    }
+}
+
+impl<A: AbstractEnv> AbMdpLearningEnv<A> {
+    /// Wraps `abmdp`, embedding identities with `embedder`, for states of at most `max_items`
+    /// items (the config key `slots_key` sets it; a larger state's error names it).
+    pub fn new(
+        abmdp: A,
+        embedder: Arc<dyn IdentityEmbedder>,
+        max_items: usize,
+        slots_key: &'static str,
+    ) -> Result<Self, AgentError> {
+        let num_attributes = abmdp.attributes().len();
+        if max_items == 0 || num_attributes == 0 || embedder.dim() == 0 {
+            return Err(AgentError::Config(format!(
+                "a baseline on the Ab-MDP needs max_items, attributes and an embedding width ≥ 1 (got {max_items}, {num_attributes}, {})",
+                embedder.dim()
+            )));
+        }
+        Ok(Self {
+            abmdp,
+            embedder,
+            embeddings: BTreeMap::new(),
+            max_items,
+            slots_key,
+            num_attributes,
+            frames: 0,
+            transitions: 0,
+            episodes: 0,
+            discovered: BTreeSet::new(),
+            last: None,
+        })
+    }
+
+    /// The width of one item slot: identity embedding, attribute one-hot, presence flag.
+    pub fn item_dim(&self) -> usize {
+        self.embedder.dim() + self.num_attributes + 1
+    }
+
+    /// The attributes of the object map (the choices per slot).
+    pub fn num_attributes(&self) -> usize {
+        self.num_attributes
+    }
+
+    /// Primitive steps taken so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Abstract transitions taken so far.
+    pub fn transitions(&self) -> u64 {
+        self.transitions
+    }
+
+    /// Episodes started so far.
+    pub fn episodes(&self) -> u64 {
+        self.episodes
+    }
+
+    /// The valid transitions (identity, attribute, new attribute) seen to succeed.
+    pub fn discovered(&self) -> &BTreeSet<(Identity, Attribute, Attribute)> {
+        &self.discovered
+    }
+
+    /// The abstract step of the last [`step`](LearningEnv::step), if any since the last reset.
+    pub fn last_step(&self) -> Option<&AbstractStep> {
+        self.last.as_ref()
+    }
+
+    /// The wrapped Ab-MDP.
+    pub fn abmdp(&self) -> &A {
+        &self.abmdp
+    }
+
+    /// The behaviour an action names in the current state, if it is legal.
+    pub(crate) fn behaviour(&self, action: usize) -> Option<Behaviour> {
+        let (slot, attribute) = (action / self.num_attributes, action % self.num_attributes);
+        let item = *self.abmdp.state().items().get(slot)?;
+        let b = Behaviour::new(item, Attribute(u8::try_from(attribute).ok()?));
+        self.abmdp.candidates().contains(&b).then_some(b)
+    }
+
+    /// Writes the current state's observation and action mask; with `need_action`, refuses a
+    /// state that allows no action.
+    fn observe(
+        &mut self,
+        obs: &mut [f32],
+        mask: &mut [bool],
+        need_action: bool,
+    ) -> Result<(), EnvError> {
+        let items: Vec<Item> = self.abmdp.state().items().to_vec();
+        if items.len() > self.max_items {
+            return Err(baseline_error(
+                format!(
+                    "the baseline's observation holds at most {} items (`{}`)",
+                    self.max_items, self.slots_key
+                ),
+                format!(
+                    "the state {} has {} items; raise {}",
+                    self.abmdp.state(),
+                    items.len(),
+                    self.slots_key
+                ),
+            ));
+        }
+        let candidates: BTreeSet<Behaviour> = self.abmdp.candidates().into_iter().collect();
+        let (width, emb, a) = (self.item_dim(), self.embedder.dim(), self.num_attributes);
+        obs.fill(0.0);
+        mask.fill(false);
+        for (slot, item) in items.iter().enumerate() {
+            if !self.embeddings.contains_key(&item.identity) {
+                let description = self.abmdp.describe(item.identity);
+                self.embeddings
+                    .insert(item.identity, self.embedder.embed(&description));
+            }
+            let row = &mut obs[slot * width..(slot + 1) * width];
+            row[..emb].copy_from_slice(&self.embeddings[&item.identity]);
+            row[emb + usize::from(item.attribute.0)] = 1.0;
+            row[width - 1] = 1.0;
+            for (choice, legal) in mask[slot * a..(slot + 1) * a].iter_mut().enumerate() {
+                let to = Attribute(u8::try_from(choice).expect("at most 256 attributes"));
+                *legal = candidates.contains(&Behaviour::new(*item, to));
+            }
+        }
+        if need_action && !mask.contains(&true) {
+            return Err(baseline_error(
+                "a baseline on the Ab-MDP needs a single-item candidate behaviour".into(),
+                format!("the state {} offers none", self.abmdp.state()),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl<A: AbstractEnv> LearningEnv for AbMdpLearningEnv<A> {
+    fn obs_dim(&self) -> usize {
+        self.max_items * self.item_dim()
+    }
+
+    fn num_actions(&self) -> usize {
+        self.max_items * self.num_attributes
+    }
+
+    fn reset(&mut self, seed: u64, obs: &mut [f32], mask: &mut [bool]) -> Result<(), EnvError> {
+        self.abmdp.reset(seed).map_err(env_error)?;
+        self.episodes += 1;
+        self.last = None;
+        self.observe(obs, mask, true)
+    }
+
+    fn step(
+        &mut self,
+        action: usize,
+        obs: &mut [f32],
+        mask: &mut [bool],
+    ) -> Result<Outcome, EnvError> {
+        let Some(b) = self.behaviour(action) else {
+            return Err(baseline_error(
+                "the baseline chose a masked action".into(),
+                format!(
+                    "action {action} is not a candidate in {}",
+                    self.abmdp.state()
+                ),
+            ));
+        };
+        let out = self.abmdp.step(&b).map_err(env_error)?;
+        self.frames += u64::from(out.frames);
+        self.transitions += 1;
+        if out.success {
+            self.discovered
+                .insert((b.item.identity, b.item.attribute, b.to));
+        }
+        let outcome = Outcome {
+            reward: out.reward as f32,
+            terminated: out.terminated,
+            truncated: out.truncated,
+        };
+        self.last = Some(out);
+        self.observe(obs, mask, !outcome.done())?;
+        Ok(outcome)
+    }
+}
+
+/// Plays one evaluation episode of `env` from `seed`, each action from `choose(obs, mask,
+/// first)` (`first` on the episode's first observation), every abstract step recorded into
+/// `trace` if given. Success is the environment paying its reward at the end, as MEAD's
+/// evaluation counts it.
+pub(crate) fn play_episode<A: AbstractEnv>(
+    env: &mut AbMdpLearningEnv<A>,
+    seed: u64,
+    mut trace: Option<&mut Vec<TraceStep>>,
+    mut choose: impl FnMut(&[f32], &[bool], bool) -> Result<usize, AgentError>,
+) -> Result<EvalEpisode, AgentError> {
+    let (mut obs, mut mask) = (vec![0.0; env.obs_dim()], vec![false; env.num_actions()]);
+    env.reset(seed, &mut obs, &mut mask)
+        .map_err(AbMdpError::from)?;
+    let mut ep = EvalEpisode::new(seed);
+    loop {
+        let action = choose(&obs, &mask, ep.abstract_steps == 0)?;
+        let state = env.abmdp().state().clone();
+        let behaviour = env.behaviour(action);
+        env.step(action, &mut obs, &mut mask)
+            .map_err(AbMdpError::from)?;
+        let out = env.last_step().expect("a step was taken");
+        if let (Some(trace), Some(behaviour)) = (trace.as_deref_mut(), behaviour) {
+            trace.push(TraceStep {
+                state,
+                plan: None,
+                behaviour,
+                outcome: out.clone(),
+            });
+        }
+        ep.ret += out.reward;
+        ep.frames += out.frames;
+        ep.abstract_steps += 1;
+        if out.done() {
+            ep.success = out.reward > 0.5;
+            return Ok(ep);
+        }
+    }
+}
+
+/// The report of a learning baseline's round `round`: trained on `train` (`fit_steps`
+/// gradient steps, from `started` to `trained`), evaluated in `episodes` (`eval_frames` in
+/// all so far). The metrics a model-free learner lacks are zero: `model_accuracy`,
+/// `fit_resets`, `pairs`; `unique_transitions` counts the (identity, attribute, new
+/// attribute) triples seen to succeed in training. Collection and gradient steps
+/// interleave, so the whole training counts as fitting.
+pub(crate) fn learning_report<A: AbstractEnv>(
+    round: u32,
+    train: &[AbMdpLearningEnv<A>],
+    eval_frames: u64,
+    fit_steps: u64,
+    episodes: Vec<EvalEpisode>,
+    (started, trained): (Instant, Instant),
+) -> RoundReport {
+    let n = episodes.len().max(1) as f64;
+    let discovered: BTreeSet<_> = train.iter().flat_map(|e| e.discovered().iter()).collect();
+    let metrics = RoundMetrics {
+        round,
+        frames: train.iter().map(AbMdpLearningEnv::frames).sum(),
+        eval_frames,
+        eval_success: episodes.iter().filter(|e| e.success).count() as f64 / n,
+        eval_return: episodes.iter().map(|e| e.ret).sum::<f64>() / n,
+        model_accuracy: 0.0,
+        fit_steps,
+        fit_resets: 0,
+        unique_transitions: discovered.len(),
+        pairs: 0,
+        transitions: train.iter().map(AbMdpLearningEnv::transitions).sum(),
+        explore_episodes: train.iter().map(AbMdpLearningEnv::episodes).sum(),
+        interrupted_episodes: 0,
+    };
+    let seconds = RoundSeconds {
+        explore: 0.0,
+        fit: (trained - started).as_secs_f64(),
+        evaluate: trained.elapsed().as_secs_f64(),
+    };
+    RoundReport {
+        metrics,
+        episodes,
+        seconds,
+    }
+}
+
+/// The behaviour seeds of a learning baseline's Ab-MDPs, from the stream `component` of
+/// `seed`: the evaluation Ab-MDP's, then one per training copy.
+pub(crate) fn baseline_seeds(seed: u64, component: &str, copies: usize) -> Vec<u64> {
+    let mut seeds = component_rng(seed, component);
+    (0..=copies).map(|_| seeds.next_u64()).collect()
+}
+
+/// The identity embedding of the baselines: the hashed text embedding of the item's
+/// description, `dim` wide, its last word weighted `head_weight`.
+pub(crate) fn baseline_embedder(dim: usize, head_weight: f64) -> Arc<dyn IdentityEmbedder> {
+    Arc::new(HashedTextEmbedder::new(dim).with_head_weight(head_weight))
+}
