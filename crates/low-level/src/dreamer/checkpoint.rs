@@ -149,3 +149,70 @@ impl Dreamer {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use mead_abstraction::rng::component_rng;
+
+    use super::*;
+    use crate::SetAttentionConfig;
+    use crate::dreamer::{ActMode, DreamerSize};
+
+    fn config(size: DreamerSize) -> DreamerConfig {
+        DreamerConfig {
+            size,
+            stoch: 4,
+            classes: 4,
+            bins: 15,
+            encoder: SetAttentionConfig {
+                slots: 2,
+                d_model: 8,
+                heads: 2,
+                layers: 1,
+                ff_dim: 8,
+            },
+            ..DreamerConfig::default()
+        }
+    }
+
+    fn actions(dreamer: &Dreamer) -> Vec<usize> {
+        let obs = [1.0, 0.5, 1.0, 0.0, 0.0, 0.0];
+        let mut filter = dreamer.filter(1);
+        let mut rng = component_rng(0, "t");
+        (0..5)
+            .flat_map(|t| {
+                dreamer
+                    .act(
+                        &mut filter,
+                        &obs,
+                        &[true; 3],
+                        &[t == 0],
+                        ActMode::Sample,
+                        &mut rng,
+                    )
+                    .unwrap()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_saved_learner_loads_back_and_a_world_model_of_another_shape_is_refused() {
+        let dir = std::env::temp_dir().join(format!("mead-dreamer-ckpt-{}", std::process::id()));
+        let a = Dreamer::new(config(DreamerSize::Tiny), 6, 3, 1).unwrap();
+        a.save(&dir).unwrap();
+        let b = Dreamer::load(&dir, 1).unwrap();
+        assert_eq!(actions(&a), actions(&b));
+        assert_eq!(b.config(), a.config());
+        // Another learner of the same shape takes the world model.
+        let mut c = Dreamer::new(config(DreamerSize::Tiny), 6, 3, 2).unwrap();
+        c.load_world_model(&dir).unwrap();
+        // A different size, or another action count, is refused, naming both shapes.
+        let mut d = Dreamer::new(config(DreamerSize::Xs), 6, 3, 2).unwrap();
+        let err = d.load_world_model(&dir).unwrap_err().to_string();
+        assert!(err.contains("Tiny") && err.contains("Xs"), "{err}");
+        let mut e = Dreamer::new(config(DreamerSize::Tiny), 6, 4, 2).unwrap();
+        let err = e.load_world_model(&dir).unwrap_err().to_string();
+        assert!(err.contains(", 3)") && err.contains(", 4)"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
