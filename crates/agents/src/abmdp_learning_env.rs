@@ -12,18 +12,22 @@
 //!   ends when the low-level episode does (terminated or truncated, as the low level says).
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
 
 use mead_abstraction::embedding::{HashedTextEmbedder, IdentityEmbedder};
 use mead_abstraction::rng::component_rng;
 use mead_abstraction::{
-    AbMdpError, AbstractEnv, AbstractStep, Attribute, Behaviour, EnvError, Identity, Item,
+    AbMdpError, AbstractEnv, AbstractState, AbstractStep, Attribute, Behaviour, EnvError, Identity,
+    Item,
 };
 use mead_low_level::{LearningEnv, Outcome};
+use mead_planners::intrinsic_reward;
 use rand_chacha::rand_core::Rng as _;
 
-use crate::{AgentError, EvalEpisode, RoundMetrics, RoundReport, RoundSeconds, TraceStep};
+use crate::{
+    AgentError, EvalEpisode, RoundMetrics, RoundReport, RoundSeconds, TraceStep, TrainingReward,
+};
 
 /// An Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`], counting the frames, transitions and
 /// episodes it runs: the observation is the state's items as `max_items` slots of identity
@@ -44,6 +48,8 @@ pub struct AbMdpLearningEnv<A> {
     /// (identity, attribute, new attribute) of every behaviour seen to succeed.
     discovered: BTreeSet<(Identity, Attribute, Attribute)>,
     last: Option<AbstractStep>,
+    /// The count-based exploration reward's counts, when the training reward is that alone.
+    counts: Option<Arc<Mutex<ExplorationCounts>>>,
 }
 
 fn env_error(e: AbMdpError) -> EnvError {
@@ -61,6 +67,49 @@ fn baseline_error(context: String, reason: String) -> EnvError {
         context,
         source: reason.into(),
     }
+}
+
+/// The counts of the count-based exploration reward (paper Eq. 4), shared by a baseline's
+/// training copies: N(X, b) and T over every abstract step they took.
+#[derive(Clone, Debug)]
+pub struct ExplorationCounts {
+    visits: BTreeMap<(AbstractState, Behaviour), u64>,
+    total: u64,
+    epsilon: f64,
+}
+
+impl ExplorationCounts {
+    /// No steps yet; ε as in r(X, b) = √(T / (N(X, b) + εT)).
+    pub fn new(epsilon: f64) -> Self {
+        Self {
+            visits: BTreeMap::new(),
+            total: 0,
+            epsilon,
+        }
+    }
+
+    /// The reward of executing `behaviour` from `state` on the counts so far, then counts
+    /// the step.
+    pub fn reward(&mut self, state: &AbstractState, behaviour: &Behaviour) -> f64 {
+        let n = self.visits.entry((state.clone(), *behaviour)).or_insert(0);
+        let r = intrinsic_reward(*n, self.total, self.epsilon);
+        *n += 1;
+        self.total += 1;
+        r
+    }
+
+    /// T: the abstract steps counted.
+    pub fn total(&self) -> u64 {
+        self.total
+    }
+}
+
+/// The counts, even if another copy panicked while holding them (they stay consistent: a
+/// step is counted in one call).
+fn lock(counts: &Mutex<ExplorationCounts>) -> MutexGuard<'_, ExplorationCounts> {
+    counts
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 impl<A: AbstractEnv> AbMdpLearningEnv<A> {
@@ -91,7 +140,15 @@ impl<A: AbstractEnv> AbMdpLearningEnv<A> {
             episodes: 0,
             discovered: BTreeSet::new(),
             last: None,
+            counts: None,
         })
+    }
+
+    /// Rewards each step with the count-based exploration reward on `counts` (shared with
+    /// the other training copies) instead of the environment's, which is then never read.
+    pub fn with_count_reward(mut self, counts: Arc<Mutex<ExplorationCounts>>) -> Self {
+        self.counts = Some(counts);
+        self
     }
 
     /// The width of one item slot: identity embedding, attribute one-hot, presence flag.
@@ -225,6 +282,10 @@ impl<A: AbstractEnv> LearningEnv for AbMdpLearningEnv<A> {
                 ),
             ));
         };
+        let reward = self
+            .counts
+            .as_ref()
+            .map(|c| lock(c).reward(self.abmdp.state(), &b));
         let out = self.abmdp.step(&b).map_err(env_error)?;
         self.frames += u64::from(out.frames);
         self.transitions += 1;
@@ -233,7 +294,7 @@ impl<A: AbstractEnv> LearningEnv for AbMdpLearningEnv<A> {
                 .insert((b.item.identity, b.item.attribute, b.to));
         }
         let outcome = Outcome {
-            reward: out.reward as f32,
+            reward: reward.unwrap_or(out.reward) as f32,
             terminated: out.terminated,
             truncated: out.truncated,
         };
@@ -336,4 +397,27 @@ pub(crate) fn baseline_seeds(seed: u64, component: &str, copies: usize) -> Vec<u
 /// description, `dim` wide, its last word weighted `head_weight`.
 pub(crate) fn baseline_embedder(dim: usize, head_weight: f64) -> Arc<dyn IdentityEmbedder> {
     Arc::new(HashedTextEmbedder::new(dim).with_head_weight(head_weight))
+}
+
+/// The training copies of a baseline: `train` wrapped for `slots` item slots (`slots_key`
+/// names the setting), every copy rewarded as `reward` asks (the count reward's counts shared
+/// by all, with ε = `epsilon`).
+pub(crate) fn training_copies<A: AbstractEnv>(
+    train: Vec<A>,
+    embedder: &Arc<dyn IdentityEmbedder>,
+    (slots, slots_key): (usize, &'static str),
+    reward: TrainingReward,
+    epsilon: f64,
+) -> Result<Vec<AbMdpLearningEnv<A>>, AgentError> {
+    let counts = Arc::new(Mutex::new(ExplorationCounts::new(epsilon)));
+    train
+        .into_iter()
+        .map(|abmdp| {
+            let env = AbMdpLearningEnv::new(abmdp, embedder.clone(), slots, slots_key)?;
+            Ok(match reward {
+                TrainingReward::Extrinsic => env,
+                TrainingReward::Count => env.with_count_reward(counts.clone()),
+            })
+        })
+        .collect()
 }

@@ -36,6 +36,32 @@ pub struct AgentSection {
     /// The evaluation planner of a model-based agent: a name of
     /// [`PLANNERS`](crate::PLANNERS) ("dijkstra", the paper's).
     pub planner: String,
+    /// The reward a learning baseline (PPO, Dreamer) trains on: the environment's, or the
+    /// count-based exploration reward alone (the paper's reward-free pre-training); written
+    /// out only where it is not the default.
+    #[serde(skip_serializing_if = "TrainingReward::is_extrinsic")]
+    pub reward: TrainingReward,
+}
+
+/// `agent.reward`: what a learning baseline's training steps are rewarded with. Evaluation
+/// always counts the environment's own reward.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrainingReward {
+    /// The environment's extrinsic reward (the default).
+    #[default]
+    Extrinsic,
+    /// Only the count-based intrinsic reward of the abstract transition taken,
+    /// r(X, b) = √(T / (N(X, b) + εT)) with `[mcts] epsilon`'s ε (paper Eq. 4), the counts
+    /// shared by the training copies; the environment's reward is never read.
+    Count,
+}
+
+impl TrainingReward {
+    /// Whether it is the environment's reward.
+    pub fn is_extrinsic(&self) -> bool {
+        *self == Self::Extrinsic
+    }
 }
 
 impl Default for AgentSection {
@@ -49,6 +75,7 @@ impl Default for AgentSection {
             model: "attention".into(),
             episode_memory: 2.0,
             planner: "dijkstra".into(),
+            reward: TrainingReward::Extrinsic,
         }
     }
 }
@@ -121,7 +148,17 @@ impl AgentsConfig {
         self.ppo.validate().map_err(|e| e.within("ppo"))?;
         self.dreamer.validate().map_err(|e| e.within("dreamer"))?;
         self.expert.validate().map_err(|e| e.within("expert"))?;
-        (agent_kind(&self.agent.kind)?.check)(self)
+        let kind = agent_kind(&self.agent.kind)?;
+        if !self.agent.reward.is_extrinsic() && !kind.learns_from_reward {
+            return Err(ConfigError::new(
+                "agent.reward",
+                format!(
+                    "applies to the agents that learn from a reward (ppo, dreamer), not to {:?}, which explores on its own count reward",
+                    kind.name
+                ),
+            ));
+        }
+        (kind.check)(self)
     }
 }
 

@@ -20,9 +20,12 @@ use mead_low_level::{ActMode, Dreamer, DreamerConfig, DreamerSession, LearningEn
 use rand_chacha::rand_core::Rng as _;
 use serde::{Deserialize, Serialize};
 
-use crate::abmdp_learning_env::{baseline_embedder, baseline_seeds, learning_report, play_episode};
+use crate::abmdp_learning_env::{
+    baseline_embedder, baseline_seeds, learning_report, play_episode, training_copies,
+};
 use crate::{
     AbMdpLearningEnv, AgentError, AgentKind, EvalEpisode, RoundAgent, RoundReport, TraceStep,
+    TrainingReward,
 };
 
 /// The folder of a run that holds the Dreamer baseline's learner.
@@ -87,6 +90,7 @@ pub(crate) const DREAMER: AgentKind = AgentKind {
             config.dreamer.num_envs,
         )
     },
+    learns_from_reward: true,
     check: |_| Ok(()),
     build: |config, mut abmdps, _goal: &Goal, seed| {
         let eval = abmdps.remove(0);
@@ -96,6 +100,8 @@ pub(crate) const DREAMER: AgentKind = AgentKind {
             frames_per_round: config.agent.frames_per_round,
             eval_episodes: config.agent.eval_episodes,
             eval_greedy: d.eval_greedy,
+            reward: config.agent.reward,
+            count_epsilon: config.mcts.epsilon,
         };
         let embedder = baseline_embedder(d.identity_dim, d.identity_head_weight);
         Ok(Box::new(DreamerAgent::new(
@@ -109,7 +115,7 @@ pub(crate) const DREAMER: AgentKind = AgentKind {
     },
 };
 
-/// A learning baseline's rounds.
+/// A learning baseline's rounds and training reward.
 #[derive(Clone, Copy, Debug)]
 pub struct Schedule {
     /// Training frames in all.
@@ -120,6 +126,10 @@ pub struct Schedule {
     pub eval_episodes: usize,
     /// Evaluate with the most probable action (true) or by sampling the policy.
     pub eval_greedy: bool,
+    /// The training reward: the environment's, or the count-based exploration reward alone.
+    pub reward: TrainingReward,
+    /// ε of the count-based reward.
+    pub count_epsilon: f64,
 }
 
 /// Dreamer on the Ab-MDP, collecting from `num_envs` copies and evaluated on a separate one.
@@ -153,9 +163,14 @@ impl<A: AbstractEnv> DreamerAgent<A> {
             ));
         }
         let slots = learner.encoder.slots;
-        let wrap = |abmdp| AbMdpLearningEnv::new(abmdp, embedder.clone(), slots, SLOTS_KEY);
-        let envs = train.into_iter().map(wrap).collect::<Result<Vec<_>, _>>()?;
-        let eval = wrap(eval)?;
+        let envs = training_copies(
+            train,
+            &embedder,
+            (slots, SLOTS_KEY),
+            schedule.reward,
+            schedule.count_epsilon,
+        )?;
+        let eval = AbMdpLearningEnv::new(eval, embedder, slots, SLOTS_KEY)?;
         let mut train = SyncVecEnv::new(envs, seed);
         let dreamer = Dreamer::new(learner, eval.obs_dim(), eval.num_actions(), seed)?;
         let session = dreamer.start(&mut train)?;

@@ -39,6 +39,7 @@ pub(crate) const EXPERT_DATA: AgentKind = AgentKind {
     name: "expert_data",
     about: "MEAD fitted on a noisy scripted expert's transitions (the generative-vs-discriminative protocol), `[expert]`",
     behaviour_seeds: explore_and_eval_seeds,
+    learns_from_reward: false,
     check: |_| Ok(()),
     build: |config, abmdps, goal, seed| {
         if abmdps.first().is_some_and(|env| env.expert().is_none()) {

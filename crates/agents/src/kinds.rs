@@ -26,6 +26,9 @@ pub struct AgentKind {
     /// The behaviour seeds of the Ab-MDPs it runs on, one Ab-MDP each, drawn from the run
     /// seed.
     pub behaviour_seeds: fn(&AgentsConfig, u64) -> Vec<u64>,
+    /// Whether it learns from a training reward, so that `agent.reward` applies (the PPO and
+    /// Dreamer baselines; MEAD explores on its own count reward whatever the setting).
+    pub learns_from_reward: bool,
     /// What the kind asks of the config beyond each section's own ranges.
     pub check: fn(&AgentsConfig) -> Result<(), ConfigError>,
     /// Builds it.

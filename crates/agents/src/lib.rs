@@ -64,7 +64,7 @@ mod rounds;
 
 pub use abmdp_learning_env::AbMdpLearningEnv;
 pub use checkpoint::{EnvCall, Logged};
-pub use config::{AgentSection, AgentsConfig, setting_differences};
+pub use config::{AgentSection, AgentsConfig, TrainingReward, setting_differences};
 pub use dreamer_baseline::{DREAMER_DIR, DreamerAgent, DreamerBaselineConfig, Schedule};
 pub use error::AgentError;
 pub use expert_data::ExpertConfig;

@@ -26,6 +26,7 @@ pub(crate) const MEAD: AgentKind = AgentKind {
     name: "mead",
     about: "MEAD: MCTS exploration, a fitted success model, Dijkstra to the goal",
     behaviour_seeds: explore_and_eval_seeds,
+    learns_from_reward: false,
     check: |_| Ok(()),
     build: |config, abmdps, goal, seed| {
         let explorer = ExplorerKind::Mcts(config.mcts.clone());

@@ -22,9 +22,12 @@ use mead_low_level::{
 use rand_chacha::rand_core::Rng as _;
 use serde::{Deserialize, Serialize};
 
-use crate::abmdp_learning_env::{baseline_embedder, baseline_seeds, learning_report, play_episode};
+use crate::abmdp_learning_env::{
+    baseline_embedder, baseline_seeds, learning_report, play_episode, training_copies,
+};
 use crate::{
     AbMdpLearningEnv, AgentError, AgentKind, EvalEpisode, RoundAgent, RoundReport, TraceStep,
+    TrainingReward,
 };
 
 /// The key of the observation's item slots, named when a state has more items.
@@ -104,6 +107,7 @@ pub(crate) const PPO: AgentKind = AgentKind {
     behaviour_seeds: |config, seed| {
         baseline_seeds(seed, "ppo-baseline/behaviour-seeds", config.ppo.num_envs)
     },
+    learns_from_reward: true,
     check: |_| Ok(()),
     build: |config, mut abmdps, _goal: &Goal, seed| {
         let eval = abmdps.remove(0);
@@ -115,6 +119,8 @@ pub(crate) const PPO: AgentKind = AgentKind {
             eval_greedy: p.eval_greedy,
             max_items: p.max_items(),
             ppo: p.learner.clone(),
+            reward: config.agent.reward,
+            count_epsilon: config.mcts.epsilon,
         };
         let embedder = baseline_embedder(p.identity_dim, p.identity_head_weight);
         Ok(Box::new(PpoAgent::new(
@@ -142,6 +148,10 @@ pub struct PpoAgentConfig {
     pub max_items: usize,
     /// PPO's hyper-parameters; a set-attention network must have `slots == max_items`.
     pub ppo: PpoConfig,
+    /// The training reward: the environment's, or the count-based exploration reward alone.
+    pub reward: TrainingReward,
+    /// ε of the count-based reward.
+    pub count_epsilon: f64,
 }
 
 /// PPO on the Ab-MDP, trained on `num_envs` copies and evaluated on a separate one.
@@ -186,10 +196,9 @@ impl<A: AbstractEnv> PpoAgent<A> {
                 set.slots, config.max_items
             )));
         }
-        let wrap =
-            |abmdp| AbMdpLearningEnv::new(abmdp, embedder.clone(), config.max_items, SLOTS_KEY);
-        let envs = train.into_iter().map(wrap).collect::<Result<Vec<_>, _>>()?;
-        let eval = wrap(eval)?;
+        let slots = (config.max_items, SLOTS_KEY);
+        let envs = training_copies(train, &embedder, slots, config.reward, config.count_epsilon)?;
+        let eval = AbMdpLearningEnv::new(eval, embedder, config.max_items, SLOTS_KEY)?;
         let mut train = SyncVecEnv::new(envs, seed);
         let ppo = Ppo::new(config.ppo.clone(), eval.obs_dim(), eval.num_actions(), seed)?;
         let session = ppo.start_training(&mut train)?;

@@ -10,6 +10,7 @@ pub(crate) const RANDOM_EXPLORE: AgentKind = AgentKind {
     name: "random_explore",
     about: "MEAD exploring with uniformly random behaviours (the paper's ablation)",
     behaviour_seeds: explore_and_eval_seeds,
+    learns_from_reward: false,
     check: |_| Ok(()),
     build: |config, abmdps, goal, seed| {
         let agent = build_mead(config, ExplorerKind::Random, abmdps, goal, seed)?;

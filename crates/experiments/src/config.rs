@@ -460,6 +460,8 @@ mod tests {
             ("env.python=\"/no/such/python\"", "env.python"),
             ("env.spawn_file=\"x.toml\"", "env.spawn_file"),
             ("agent.kind=\"muzero\"", "agent.kind"),
+            ("agent.reward=\"count\"", "agent.reward"),
+            ("agent.reward=\"bonus\"", "agent.reward"),
             ("dreamer.learner.horizon=0", "dreamer.learner.horizon"),
             (
                 "dreamer.learner.encoder.heads=3",
