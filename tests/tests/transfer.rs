@@ -123,47 +123,73 @@ fn a_stage_that_trains_another_model_is_refused_before_anything_runs() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-#[test]
-fn the_ppo_baseline_fine_tunes_from_its_pre_trained_network() {
-    let dir = temp("ppo");
+/// A learning baseline of `kind` with the settings `section` pre-trains on the Sandbox
+/// (its stage section adding `stage_extra`), fine-tunes on Freeze-Wand from round 0, and a
+/// fine-tuning run whose `section` is `other` (another model shape) is refused, naming `key`,
+/// before anything runs.
+fn baseline_fine_tunes(kind: &str, section: &str, stage_extra: &str, other: &str, key: &str) {
+    let dir = temp(kind);
     let out = dir.join("runs");
-    let ppo = "[ppo]\nnum_envs = 2\nidentity_dim = 8\n[ppo.learner]\nn_steps = 32\n\
-               n_minibatches = 2\nn_epochs = 2\n[ppo.learner.network.set_attention]\n\
-               d_model = 16\nheads = 2\nlayers = 1\nff_dim = 32\n";
     std::fs::write(
         dir.join("stage.toml"),
         format!(
-            "name = \"ppo-stage\"\ntask = \"minihack/sandbox\"\n[agent]\nkind = \"ppo\"\n\
-             total_frames = 1500\nframes_per_round = 1500\neval_episodes = 3\n{ppo}"
+            "name = \"{kind}-stage\"\ntask = \"minihack/sandbox\"\n[agent]\nkind = \"{kind}\"\n\
+             total_frames = 1500\nframes_per_round = 1500\neval_episodes = 3\n{stage_extra}\n{section}"
         ),
     )
     .unwrap();
-    let target = |name: &str, ppo: &str| {
+    let target = |name: &str, section: &str| {
         let path = dir.join(format!("{name}.toml"));
         std::fs::write(
             &path,
             format!(
-                "name = \"{name}\"\ntask = \"minihack/freeze-wand\"\n[agent]\nkind = \"ppo\"\n\
+                "name = \"{name}\"\ntask = \"minihack/freeze-wand\"\n[agent]\nkind = \"{kind}\"\n\
                  total_frames = 1500\nframes_per_round = 1500\neval_episodes = 3\n\
-                 [transfer]\npretrain = \"stage.toml\"\n{ppo}"
+                 [transfer]\npretrain = \"stage.toml\"\n{section}"
             ),
         )
         .unwrap();
         ExperimentConfig::load(&path, &[]).unwrap()
     };
-    run_seed(&target("ppo-fine", ppo), 0, &options(&out)).unwrap();
-    assert!(out.join("ppo-stage/0").join(DONE_FILE).exists());
-    let fine = metrics(&out.join("ppo-fine/0"));
+    let fine_name = format!("{kind}-fine");
+    run_seed(&target(&fine_name, section), 0, &options(&out)).unwrap();
+    assert!(out.join(format!("{kind}-stage/0")).join(DONE_FILE).exists());
+    let fine = metrics(&out.join(&fine_name).join("0"));
     assert_eq!((fine[0].round, fine[0].frames), (0, 0));
     assert_eq!(fine.len(), 2);
-    // A network of another width is refused, naming the key, before anything runs.
+    let other_name = format!("{kind}-other");
+    let err = run_seed(&target(&other_name, other), 0, &options(&out))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains(key), "{err}");
+    assert!(!out.join(&other_name).exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_ppo_baseline_fine_tunes_from_its_pre_trained_network() {
+    let ppo = "[ppo]\nnum_envs = 2\nidentity_dim = 8\n[ppo.learner]\nn_steps = 32\n\
+               n_minibatches = 2\nn_epochs = 2\n[ppo.learner.network.set_attention]\n\
+               d_model = 16\nheads = 2\nlayers = 1\nff_dim = 32\n";
     let wider = ppo
         .replace("d_model = 16", "d_model = 32")
         .replace("ff_dim = 32", "ff_dim = 64");
-    let err = run_seed(&target("ppo-wider", &wider), 0, &options(&out))
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("ppo.learner"), "{err}");
-    assert!(!out.join("ppo-wider").exists());
-    std::fs::remove_dir_all(&dir).unwrap();
+    baseline_fine_tunes("ppo", ppo, "", &wider, "ppo.learner");
+}
+
+#[test]
+fn the_dreamer_baseline_fine_tunes_from_its_reward_free_pre_trained_world_model() {
+    let dreamer = "[dreamer]\nidentity_dim = 8\n[dreamer.learner]\nsize = \"tiny\"\nstoch = 8\n\
+                   classes = 8\nbins = 63\nbatch_size = 4\nbatch_length = 16\n\
+                   train_ratio = 16.0\nprefill = 100\nhorizon = 5\nimagination_starts = 32\n\
+                   [dreamer.learner.encoder]\nd_model = 16\nheads = 2\nlayers = 1\nff_dim = 32\n";
+    // The stage explores on the count reward alone, as the paper pre-trains Dreamer.
+    let bigger = dreamer.replace("size = \"tiny\"", "size = \"xs\"");
+    baseline_fine_tunes(
+        "dreamer",
+        dreamer,
+        "reward = \"count\"",
+        &bigger,
+        r#""size":"xs""#,
+    );
 }
