@@ -3,30 +3,26 @@
 //! baseline's observation and actions) and acting on (slot, new attribute), masked to the
 //! candidate behaviours.
 //!
-//! [`DreamerAgent`] runs [`Dreamer`] on `num_envs` copies in rounds, as MEAD and PPO run:
-//! collect and train for `frames_per_round` primitive steps (a round ends on the policy step
-//! that crosses its budget), then play `eval_episodes` fresh episodes on a separate
-//! evaluation Ab-MDP with the actor's most probable action (the evaluation of the PyTorch
-//! implementation the paper ran), and report the same [`RoundReport`].
+//! [`DreamerAgent`] runs [`Dreamer`] on `num_envs` copies in MEAD's rounds
+//! ([`BaselineAgent`]): collect and train for `frames_per_round` primitive steps (a round ends
+//! on the policy step that crosses its budget), then play `eval_episodes` fresh episodes on a
+//! separate evaluation Ab-MDP with the actor's most probable action (the evaluation of the
+//! PyTorch implementation the paper ran), and report the same
+//! [`RoundReport`](crate::RoundReport).
 
 use std::path::Path;
 use std::sync::Arc;
 
 use mead_abstraction::config::{check_count, check_positive};
 use mead_abstraction::embedding::IdentityEmbedder;
-use mead_abstraction::rng::{ComponentRng, component_rng};
+use mead_abstraction::rng::ComponentRng;
 use mead_abstraction::{AbstractEnv, ConfigError, Goal};
-use mead_low_level::{ActMode, Dreamer, DreamerConfig, DreamerSession, LearningEnv, SyncVecEnv};
-use rand_chacha::rand_core::Rng as _;
+use mead_low_level::{ActMode, Dreamer, DreamerConfig, DreamerSession, Filter};
 use serde::{Deserialize, Serialize};
 
-use crate::abmdp_learning_env::{
-    baseline_embedder, baseline_seeds, learning_report, play_episode, training_copies,
-};
-use crate::{
-    AbMdpLearningEnv, AgentError, AgentKind, EvalEpisode, RoundAgent, RoundReport, TraceStep,
-    TrainingReward,
-};
+use crate::abmdp_learning_env::{baseline_embedder, baseline_seeds};
+use crate::baseline_agent::{BaselineLearner, Schedule, TrainingCopies};
+use crate::{AgentError, AgentKind, BaselineAgent};
 
 /// The folder of a run that holds the Dreamer baseline's learner.
 pub const DREAMER_DIR: &str = "dreamer";
@@ -115,37 +111,10 @@ pub(crate) const DREAMER: AgentKind = AgentKind {
     },
 };
 
-/// A learning baseline's rounds and training reward.
-#[derive(Clone, Copy, Debug)]
-pub struct Schedule {
-    /// Training frames in all.
-    pub total_frames: u64,
-    /// Training frames between two evaluations.
-    pub frames_per_round: u64,
-    /// Evaluation episodes per round.
-    pub eval_episodes: usize,
-    /// Evaluate with the most probable action (true) or by sampling the policy.
-    pub eval_greedy: bool,
-    /// The training reward: the environment's, or the count-based exploration reward alone.
-    pub reward: TrainingReward,
-    /// ε of the count-based reward.
-    pub count_epsilon: f64,
-}
-
 /// Dreamer on the Ab-MDP, collecting from `num_envs` copies and evaluated on a separate one.
-pub struct DreamerAgent<A> {
-    dreamer: Dreamer,
-    train: SyncVecEnv<AbMdpLearningEnv<A>>,
-    session: DreamerSession,
-    eval: AbMdpLearningEnv<A>,
-    schedule: Schedule,
-    eval_seeds: ComponentRng,
-    eval_actions: ComponentRng,
-    eval_frames: u64,
-    round: u32,
-}
+pub type DreamerAgent<A> = BaselineAgent<DreamerLearner, A>;
 
-impl<A: AbstractEnv> DreamerAgent<A> {
+impl<A: AbstractEnv> BaselineAgent<DreamerLearner, A> {
     /// An agent collecting from `train` (one Ab-MDP per copy, at least one) and evaluating
     /// on `eval`, embedding identities with `embedder`; every random stream derives from
     /// `seed`.
@@ -157,163 +126,87 @@ impl<A: AbstractEnv> DreamerAgent<A> {
         schedule: Schedule,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        if train.is_empty() {
-            return Err(AgentError::Config(
-                "the Dreamer baseline needs at least one training environment".into(),
-            ));
-        }
-        let slots = learner.encoder.slots;
-        let envs = training_copies(
-            train,
-            &embedder,
-            (slots, SLOTS_KEY),
-            schedule.reward,
-            schedule.count_epsilon,
-        )?;
-        let eval = AbMdpLearningEnv::new(eval, embedder, slots, SLOTS_KEY)?;
-        let mut train = SyncVecEnv::new(envs, seed);
-        let dreamer = Dreamer::new(learner, eval.obs_dim(), eval.num_actions(), seed)?;
-        let session = dreamer.start(&mut train)?;
-        Ok(Self {
-            dreamer,
-            train,
-            session,
-            eval,
+        let slots = (learner.encoder.slots, SLOTS_KEY);
+        Self::build(
+            (train, eval),
+            embedder,
+            slots,
             schedule,
-            eval_seeds: component_rng(seed, "dreamer-baseline/eval-episodes"),
-            eval_actions: component_rng(seed, "dreamer-baseline/eval-actions"),
-            eval_frames: 0,
-            round: 0,
-        })
-    }
-
-    /// Training frames so far (all copies).
-    pub fn frames(&self) -> u64 {
-        self.train.envs().iter().map(AbMdpLearningEnv::frames).sum()
+            seed,
+            |obs, actions| Ok(DreamerLearner(Dreamer::new(learner, obs, actions, seed)?)),
+        )
     }
 
     /// The learner.
     pub fn dreamer(&self) -> &Dreamer {
-        &self.dreamer
+        &self.learner().0
+    }
+}
+
+/// [`Dreamer`] as a baseline's learner.
+pub struct DreamerLearner(Dreamer);
+
+impl BaselineLearner for DreamerLearner {
+    type Session = DreamerSession;
+    type Episode = Filter;
+    const DIR: &'static str = DREAMER_DIR;
+    const STREAMS: &'static str = "dreamer-baseline";
+
+    fn start<A: AbstractEnv>(
+        &self,
+        train: &mut TrainingCopies<A>,
+    ) -> Result<DreamerSession, AgentError> {
+        Ok(self.0.start(train)?)
     }
 
-    /// One evaluation episode from `seed`, every abstract step recorded into `trace` if
-    /// given.
-    fn eval_episode(
+    /// One policy step of every copy, with the training steps the train ratio asks.
+    fn train_step<A: AbstractEnv>(
         &mut self,
-        seed: u64,
-        trace: Option<&mut Vec<TraceStep>>,
-    ) -> Result<EvalEpisode, AgentError> {
-        let mode = if self.schedule.eval_greedy {
+        train: &mut TrainingCopies<A>,
+        session: &mut DreamerSession,
+    ) -> Result<u64, AgentError> {
+        let stats = self.0.run(train, session, 1)?;
+        if let Some(step) = stats.last {
+            tracing::debug!(
+                model_loss = step.model_loss,
+                entropy = step.actor_entropy,
+                "Dreamer training step"
+            );
+        }
+        Ok(stats.train_steps)
+    }
+
+    fn episode(&self) -> Filter {
+        self.0.filter(1)
+    }
+
+    fn act(
+        &self,
+        filter: &mut Filter,
+        (obs, mask, first): (&[f32], &[bool], bool),
+        greedy: bool,
+        rng: &mut ComponentRng,
+    ) -> Result<usize, AgentError> {
+        let mode = if greedy {
             ActMode::Mode
         } else {
             ActMode::Sample
         };
-        let (dreamer, rng) = (&self.dreamer, &mut self.eval_actions);
-        let mut filter = dreamer.filter(1);
-        play_episode(&mut self.eval, seed, trace, |obs, mask, first| {
-            Ok(dreamer.act(&mut filter, obs, mask, &[first], mode, rng)?[0])
-        })
+        Ok(self.0.act(filter, obs, mask, &[first], mode, rng)?[0])
     }
 
-    /// The evaluation episodes of a round.
-    fn evaluate(&mut self) -> Result<Vec<EvalEpisode>, AgentError> {
-        let mut episodes = Vec::with_capacity(self.schedule.eval_episodes);
-        for _ in 0..self.schedule.eval_episodes {
-            let seed = self.eval_seeds.next_u64();
-            let ep = self.eval_episode(seed, None)?;
-            self.eval_frames += u64::from(ep.frames);
-            episodes.push(ep);
-        }
-        Ok(episodes)
-    }
-}
-
-impl<A: AbstractEnv> RoundAgent for DreamerAgent<A> {
-    fn finished(&self) -> bool {
-        self.frames() >= self.schedule.total_frames
-    }
-
-    /// One round: policy steps of every copy (training as the train ratio asks) until
-    /// `frames_per_round` more frames (or the total) are collected, then `eval_episodes`
-    /// evaluation episodes. `fit_steps` counts the round's training steps.
-    fn run_round(&mut self) -> Result<RoundReport, AgentError> {
-        self.round += 1;
-        let target =
-            (self.frames() + self.schedule.frames_per_round).min(self.schedule.total_frames);
-        let started = std::time::Instant::now();
-        let mut fit_steps = 0;
-        while self.frames() < target {
-            let stats = self.dreamer.run(&mut self.train, &mut self.session, 1)?;
-            fit_steps += stats.train_steps;
-            if let Some(step) = stats.last {
-                tracing::debug!(
-                    model_loss = step.model_loss,
-                    entropy = step.actor_entropy,
-                    "Dreamer training step"
-                );
-            }
-        }
-        let trained = std::time::Instant::now();
-        let episodes = self.evaluate()?;
-        Ok(learning_report(
-            self.round,
-            self.train.envs(),
-            self.eval_frames,
-            fit_steps,
-            episodes,
-            (started, trained),
-        ))
-    }
-
-    fn trace_episode(&mut self, seed: u64) -> Result<Vec<TraceStep>, AgentError> {
-        let mut steps = Vec::new();
-        self.eval_episode(seed, Some(&mut steps))?;
-        Ok(steps)
-    }
-
-    fn eval_abmdp(&self) -> &dyn AbstractEnv {
-        self.eval.abmdp()
-    }
-
-    /// Saves the learner (world model, actor, critic) into `dir/dreamer/`.
     fn save(&self, dir: &Path) -> Result<(), AgentError> {
-        Ok(self.dreamer.save(dir.join(DREAMER_DIR))?)
+        Ok(self.0.save(dir)?)
     }
 
     fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
-        let seed = self.dreamer_seed();
-        self.dreamer = Dreamer::load(dir.join(DREAMER_DIR), seed)?;
+        self.0 = Dreamer::load(dir, self.0.seed())?;
         Ok(())
     }
 
-    /// Starts from the world model of a pre-training run's checkpoint (the seed paper's
-    /// Dreamer transfer): the actor and critic start fresh.
+    /// The seed paper's Dreamer transfer: the world model is carried over; the actor and
+    /// critic start fresh.
     fn transfer(&mut self, dir: &Path) -> Result<(), AgentError> {
-        if self.round > 0 {
-            return Err(AgentError::Checkpoint(
-                "a pre-trained checkpoint loads into a freshly built agent only".into(),
-            ));
-        }
-        Ok(self.dreamer.load_world_model(dir.join(DREAMER_DIR))?)
-    }
-
-    fn evaluate_now(&mut self) -> Result<RoundReport, AgentError> {
-        let started = std::time::Instant::now();
-        let episodes = self.evaluate()?;
-        Ok(learning_report(
-            0,
-            self.train.envs(),
-            self.eval_frames,
-            0,
-            episodes,
-            (started, started),
-        ))
-    }
-}
-
-impl<A> DreamerAgent<A> {
-    fn dreamer_seed(&self) -> u64 {
-        self.dreamer.seed()
+        Ok(self.0.load_world_model(dir)?)
     }
 }

@@ -45,6 +45,7 @@
 //! ```
 
 mod abmdp_learning_env;
+mod baseline_agent;
 mod checkpoint;
 mod config;
 mod dreamer_baseline;
@@ -63,9 +64,10 @@ mod random_explore;
 mod rounds;
 
 pub use abmdp_learning_env::AbMdpLearningEnv;
+pub use baseline_agent::{BaselineAgent, BaselineLearner, Schedule, TrainingCopies};
 pub use checkpoint::{EnvCall, Logged};
 pub use config::{AgentSection, AgentsConfig, TrainingReward, setting_differences};
-pub use dreamer_baseline::{DREAMER_DIR, DreamerAgent, DreamerBaselineConfig, Schedule};
+pub use dreamer_baseline::{DREAMER_DIR, DreamerAgent, DreamerBaselineConfig, DreamerLearner};
 pub use error::AgentError;
 pub use expert_data::ExpertConfig;
 pub use explorer::{Explorer, ExplorerKind};

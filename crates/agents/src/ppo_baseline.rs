@@ -14,21 +14,14 @@ use std::sync::Arc;
 
 use mead_abstraction::config::{check_count, check_positive};
 use mead_abstraction::embedding::IdentityEmbedder;
-use mead_abstraction::rng::{ComponentRng, component_rng};
+use mead_abstraction::rng::ComponentRng;
 use mead_abstraction::{AbstractEnv, ConfigError, Goal};
-use mead_low_level::{
-    LearningEnv, Network, Ppo, PpoConfig, PpoError, SetAttentionConfig, SyncVecEnv, TrainingSession,
-};
-use rand_chacha::rand_core::Rng as _;
+use mead_low_level::{Network, Ppo, PpoConfig, PpoError, SetAttentionConfig, TrainingSession};
 use serde::{Deserialize, Serialize};
 
-use crate::abmdp_learning_env::{
-    baseline_embedder, baseline_seeds, learning_report, play_episode, training_copies,
-};
-use crate::{
-    AbMdpLearningEnv, AgentError, AgentKind, EvalEpisode, RoundAgent, RoundReport, TraceStep,
-    TrainingReward,
-};
+use crate::abmdp_learning_env::{baseline_embedder, baseline_seeds};
+use crate::baseline_agent::{BaselineLearner, Schedule, TrainingCopies};
+use crate::{AgentError, AgentKind, BaselineAgent, TrainingReward};
 
 /// The key of the observation's item slots, named when a state has more items.
 const SLOTS_KEY: &str = "ppo.learner.network.set_attention.slots";
@@ -155,19 +148,9 @@ pub struct PpoAgentConfig {
 }
 
 /// PPO on the Ab-MDP, trained on `num_envs` copies and evaluated on a separate one.
-pub struct PpoAgent<A> {
-    ppo: Ppo,
-    train: SyncVecEnv<AbMdpLearningEnv<A>>,
-    session: TrainingSession,
-    eval: AbMdpLearningEnv<A>,
-    config: PpoAgentConfig,
-    eval_seeds: ComponentRng,
-    eval_actions: ComponentRng,
-    eval_frames: u64,
-    round: u32,
-}
+pub type PpoAgent<A> = BaselineAgent<Ppo, A>;
 
-impl<A: AbstractEnv> PpoAgent<A> {
+impl<A: AbstractEnv> BaselineAgent<Ppo, A> {
     /// An agent training on `train` (one Ab-MDP per PPO copy, at least one) and evaluating
     /// on `eval`, embedding identities with `embedder`; every random stream derives from
     /// `seed`.
@@ -178,16 +161,6 @@ impl<A: AbstractEnv> PpoAgent<A> {
         config: PpoAgentConfig,
         seed: u64,
     ) -> Result<Self, AgentError> {
-        if config.frames_per_round == 0 || config.total_frames == 0 {
-            return Err(AgentError::Config(
-                "total_frames and frames_per_round must be positive".into(),
-            ));
-        }
-        if train.is_empty() {
-            return Err(AgentError::Config(
-                "the PPO baseline needs at least one training environment".into(),
-            ));
-        }
         if let Network::SetAttention(set) = &config.ppo.network
             && set.slots != config.max_items
         {
@@ -196,162 +169,89 @@ impl<A: AbstractEnv> PpoAgent<A> {
                 set.slots, config.max_items
             )));
         }
+        let schedule = Schedule {
+            total_frames: config.total_frames,
+            frames_per_round: config.frames_per_round,
+            eval_episodes: config.eval_episodes,
+            eval_greedy: config.eval_greedy,
+            reward: config.reward,
+            count_epsilon: config.count_epsilon,
+        };
         let slots = (config.max_items, SLOTS_KEY);
-        let envs = training_copies(train, &embedder, slots, config.reward, config.count_epsilon)?;
-        let eval = AbMdpLearningEnv::new(eval, embedder, config.max_items, SLOTS_KEY)?;
-        let mut train = SyncVecEnv::new(envs, seed);
-        let ppo = Ppo::new(config.ppo.clone(), eval.obs_dim(), eval.num_actions(), seed)?;
-        let session = ppo.start_training(&mut train)?;
-        Ok(Self {
-            ppo,
-            train,
-            session,
-            eval,
-            config,
-            eval_seeds: component_rng(seed, "ppo-baseline/eval-episodes"),
-            eval_actions: component_rng(seed, "ppo-baseline/eval-actions"),
-            eval_frames: 0,
-            round: 0,
-        })
-    }
-
-    /// Training frames so far (all copies).
-    pub fn frames(&self) -> u64 {
-        self.train.envs().iter().map(AbMdpLearningEnv::frames).sum()
+        Self::build(
+            (train, eval),
+            embedder,
+            slots,
+            schedule,
+            seed,
+            |obs, actions| Ok(Ppo::new(config.ppo, obs, actions, seed)?),
+        )
     }
 
     /// The learner.
     pub fn ppo(&self) -> &Ppo {
-        &self.ppo
-    }
-
-    /// The evaluation environment (its object map names identities and attributes).
-    pub fn eval_env(&self) -> &AbMdpLearningEnv<A> {
-        &self.eval
-    }
-
-    /// One evaluation episode from `seed`, every abstract step recorded into `trace` if
-    /// given.
-    fn eval_episode(
-        &mut self,
-        seed: u64,
-        trace: Option<&mut Vec<TraceStep>>,
-    ) -> Result<EvalEpisode, AgentError> {
-        let (ppo, rng, greedy) = (&self.ppo, &mut self.eval_actions, self.config.eval_greedy);
-        play_episode(&mut self.eval, seed, trace, |obs, mask, _| {
-            Ok(if greedy {
-                ppo.greedy_actions(obs, mask)?[0]
-            } else {
-                ppo.sample_actions(obs, mask, rng)?[0]
-            })
-        })
+        self.learner()
     }
 }
 
-impl<A: AbstractEnv> RoundAgent for PpoAgent<A> {
-    fn finished(&self) -> bool {
-        self.frames() >= self.config.total_frames
+impl BaselineLearner for Ppo {
+    type Session = TrainingSession;
+    type Episode = ();
+    const DIR: &'static str = PPO_DIR;
+    const STREAMS: &'static str = "ppo-baseline";
+
+    fn start<A: AbstractEnv>(
+        &self,
+        train: &mut TrainingCopies<A>,
+    ) -> Result<TrainingSession, AgentError> {
+        Ok(self.start_training(train)?)
     }
 
-    fn trace_episode(&mut self, seed: u64) -> Result<Vec<TraceStep>, AgentError> {
-        let mut steps = Vec::new();
-        self.eval_episode(seed, Some(&mut steps))?;
-        Ok(steps)
+    /// One PPO update; its gradient steps are its epochs × minibatches.
+    fn train_step<A: AbstractEnv>(
+        &mut self,
+        train: &mut TrainingCopies<A>,
+        session: &mut TrainingSession,
+    ) -> Result<u64, AgentError> {
+        let stats = self.update(train, session)?;
+        tracing::debug!(
+            update = stats.update,
+            return_ = stats.mean_episode_return,
+            entropy = stats.entropy,
+            "PPO baseline update"
+        );
+        Ok((stats.epochs * self.config().n_minibatches) as u64)
     }
 
-    fn eval_abmdp(&self) -> &dyn AbstractEnv {
-        self.eval.abmdp()
+    fn episode(&self) {}
+
+    fn act(
+        &self,
+        _: &mut (),
+        (obs, mask, _): (&[f32], &[bool], bool),
+        greedy: bool,
+        rng: &mut ComponentRng,
+    ) -> Result<usize, AgentError> {
+        Ok(if greedy {
+            self.greedy_actions(obs, mask)?[0]
+        } else {
+            self.sample_actions(obs, mask, rng)?[0]
+        })
     }
 
-    /// Saves the trained learner into `dir/ppo/`.
     fn save(&self, dir: &Path) -> Result<(), AgentError> {
-        Ok(self.ppo.save(dir.join(PPO_DIR))?)
+        Ok(Ppo::save(self, dir)?)
     }
 
     fn load(&mut self, dir: &Path) -> Result<(), AgentError> {
-        let seed = self.ppo.seed();
-        self.ppo = Ppo::load(dir.join(PPO_DIR), seed)?;
+        *self = Ppo::load(dir, self.seed())?;
         Ok(())
     }
 
-    /// Starts from the policy and value of a pre-training run's checkpoint (the paper's PPO
-    /// transfer): the network is carried over; the optimizer, counters and environments stay
-    /// fresh.
+    /// The paper's PPO transfer: the policy and value are carried over; the optimizer,
+    /// counters and environments stay fresh.
     fn transfer(&mut self, dir: &Path) -> Result<(), AgentError> {
-        if self.round > 0 {
-            return Err(AgentError::Checkpoint(
-                "a pre-trained checkpoint loads into a freshly built agent only".into(),
-            ));
-        }
-        Ok(self.ppo.load_network(dir.join(PPO_DIR))?)
-    }
-
-    fn evaluate_now(&mut self) -> Result<RoundReport, AgentError> {
-        let started = std::time::Instant::now();
-        let episodes = self.evaluate()?;
-        Ok(self.report(0, episodes, started, started))
-    }
-
-    /// One round: PPO updates until `frames_per_round` more frames (or the total) are
-    /// trained on, then `eval_episodes` evaluation episodes.
-    ///
-    /// The metrics MEAD has and PPO has not are zero: `model_accuracy` (no world model),
-    /// `fit_resets` and `pairs`; `fit_steps` counts the round's gradient steps (minibatches),
-    /// `unique_transitions` the (identity, attribute, new attribute) triples seen to succeed
-    /// in training, `transitions` the training abstract steps and `explore_episodes` the
-    /// training episodes started. A lost episode is not recovered: `interrupted_episodes`
-    /// stays 0 and an interruption ends the run.
-    fn run_round(&mut self) -> Result<RoundReport, AgentError> {
-        self.round += 1;
-        let target = (self.frames() + self.config.frames_per_round).min(self.config.total_frames);
-        let mut fit_steps = 0u64;
-        let started = std::time::Instant::now();
-        while self.frames() < target {
-            let stats = self.ppo.update(&mut self.train, &mut self.session)?;
-            fit_steps += (stats.epochs * self.config.ppo.n_minibatches) as u64;
-            tracing::debug!(
-                update = stats.update,
-                return_ = stats.mean_episode_return,
-                entropy = stats.entropy,
-                "PPO baseline update"
-            );
-        }
-        let trained = std::time::Instant::now();
-        let episodes = self.evaluate()?;
-        Ok(self.report(fit_steps, episodes, started, trained))
-    }
-}
-
-impl<A: AbstractEnv> PpoAgent<A> {
-    /// The evaluation episodes of a round.
-    fn evaluate(&mut self) -> Result<Vec<EvalEpisode>, AgentError> {
-        let mut episodes = Vec::with_capacity(self.config.eval_episodes);
-        for _ in 0..self.config.eval_episodes {
-            let seed = self.eval_seeds.next_u64();
-            let ep = self.eval_episode(seed, None)?;
-            self.eval_frames += u64::from(ep.frames);
-            episodes.push(ep);
-        }
-        Ok(episodes)
-    }
-
-    /// The report of the round now ending: `fit_steps` gradient steps, training from
-    /// `started` to `trained`, then `episodes`.
-    fn report(
-        &self,
-        fit_steps: u64,
-        episodes: Vec<EvalEpisode>,
-        started: std::time::Instant,
-        trained: std::time::Instant,
-    ) -> RoundReport {
-        learning_report(
-            self.round,
-            self.train.envs(),
-            self.eval_frames,
-            fit_steps,
-            episodes,
-            (started, trained),
-        )
+        Ok(self.load_network(dir)?)
     }
 }
 
@@ -361,8 +261,10 @@ mod tests {
 
     use mead_abstraction::Behaviour;
     use mead_abstraction::embedding::HashedTextEmbedder;
+    use mead_low_level::LearningEnv;
 
     use super::*;
+    use crate::AbMdpLearningEnv;
 
     const EMB: usize = 4;
 
