@@ -20,7 +20,7 @@ use mead_abstraction::{
     AbMdpError, AbstractEnv, AbstractState, AbstractStep, Behaviour, EnvError, Identity,
     ObservedEnv, ObservedStep,
 };
-use mead_agents::{PpoAgent, PpoAgentConfig, RoundAgent, TrainingReward};
+use mead_agents::{PpoAgent, PpoAgentConfig, RoundAgent, Schedule, TrainingReward};
 use mead_envs::TaskOptions;
 use mead_experiments::ExperimentConfig;
 use mead_low_level::{LearningEnv, Network, PpoConfig, SetAttentionConfig, learn_behaviours};
@@ -158,11 +158,16 @@ fn trained(reward: TrainingReward, noisy: bool) -> (Vec<f32>, Vec<u64>) {
         layers: 1,
         ff_dim: 32,
     };
-    let config = PpoAgentConfig {
+    let schedule = Schedule {
         total_frames: 4000,
         frames_per_round: 2000,
         eval_episodes: 1,
         eval_greedy: true,
+        reward,
+        count_epsilon: 1e-3,
+    };
+    let config = PpoAgentConfig {
+        schedule,
         max_items: 16,
         ppo: PpoConfig {
             n_steps: 32,
@@ -171,8 +176,6 @@ fn trained(reward: TrainingReward, noisy: bool) -> (Vec<f32>, Vec<u64>) {
             network: Network::SetAttention(set),
             ..PpoConfig::default()
         },
-        reward,
-        count_epsilon: 1e-3,
     };
     let train = (0..2).map(|i| freeze_wand(10 + i, noisy)).collect();
     let embedder = Arc::new(HashedTextEmbedder::new(8));

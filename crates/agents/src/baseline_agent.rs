@@ -18,7 +18,8 @@ use rand_chacha::rand_core::Rng as _;
 
 use crate::abmdp_learning_env::{learning_report, play_episode, training_copies};
 use crate::{
-    AbMdpLearningEnv, AgentError, EvalEpisode, RoundAgent, RoundReport, TraceStep, TrainingReward,
+    AbMdpLearningEnv, AgentError, AgentsConfig, EvalEpisode, RoundAgent, RoundReport, TraceStep,
+    TrainingReward,
 };
 
 /// The training copies of a baseline, stepped together.
@@ -39,6 +40,22 @@ pub struct Schedule {
     pub reward: TrainingReward,
     /// ε of the count-based reward.
     pub count_epsilon: f64,
+}
+
+impl Schedule {
+    /// The schedule `config` gives (`[agent]`'s frames, episodes and reward, `[mcts]
+    /// epsilon` for the count reward), evaluating greedily if `eval_greedy`.
+    pub fn of(config: &AgentsConfig, eval_greedy: bool) -> Self {
+        let agent = &config.agent;
+        Self {
+            total_frames: agent.total_frames,
+            frames_per_round: agent.frames_per_round,
+            eval_episodes: agent.eval_episodes,
+            eval_greedy,
+            reward: agent.reward,
+            count_epsilon: config.mcts.epsilon,
+        }
+    }
 }
 
 /// A learner a [`BaselineAgent`] trains on the Ab-MDP and evaluates with.

@@ -91,14 +91,7 @@ pub(crate) const DREAMER: AgentKind = AgentKind {
     build: |config, mut abmdps, _goal: &Goal, seed| {
         let eval = abmdps.remove(0);
         let d = &config.dreamer;
-        let schedule = Schedule {
-            total_frames: config.agent.total_frames,
-            frames_per_round: config.agent.frames_per_round,
-            eval_episodes: config.agent.eval_episodes,
-            eval_greedy: d.eval_greedy,
-            reward: config.agent.reward,
-            count_epsilon: config.mcts.epsilon,
-        };
+        let schedule = Schedule::of(config, d.eval_greedy);
         let embedder = baseline_embedder(d.identity_dim, d.identity_head_weight);
         Ok(Box::new(DreamerAgent::new(
             abmdps,

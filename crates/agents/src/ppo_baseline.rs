@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::abmdp_learning_env::{baseline_embedder, baseline_seeds};
 use crate::baseline_agent::{BaselineLearner, Schedule, TrainingCopies};
-use crate::{AgentError, AgentKind, BaselineAgent, TrainingReward};
+use crate::{AgentError, AgentKind, BaselineAgent};
 
 /// The key of the observation's item slots, named when a state has more items.
 const SLOTS_KEY: &str = "ppo.learner.network.set_attention.slots";
@@ -106,14 +106,9 @@ pub(crate) const PPO: AgentKind = AgentKind {
         let eval = abmdps.remove(0);
         let p = &config.ppo;
         let agent_config = PpoAgentConfig {
-            total_frames: config.agent.total_frames,
-            frames_per_round: config.agent.frames_per_round,
-            eval_episodes: config.agent.eval_episodes,
-            eval_greedy: p.eval_greedy,
+            schedule: Schedule::of(config, p.eval_greedy),
             max_items: p.max_items(),
             ppo: p.learner.clone(),
-            reward: config.agent.reward,
-            count_epsilon: config.mcts.epsilon,
         };
         let embedder = baseline_embedder(p.identity_dim, p.identity_head_weight);
         Ok(Box::new(PpoAgent::new(
@@ -129,22 +124,12 @@ pub(crate) const PPO: AgentKind = AgentKind {
 /// The PPO baseline's schedule and learner.
 #[derive(Clone, Debug)]
 pub struct PpoAgentConfig {
-    /// Training frames in all (the x-axis of the paper's plots).
-    pub total_frames: u64,
-    /// Training frames between two evaluations (rounded up to whole PPO updates).
-    pub frames_per_round: u64,
-    /// Evaluation episodes per round.
-    pub eval_episodes: usize,
-    /// Evaluate with the most probable action (true) or by sampling the policy (false).
-    pub eval_greedy: bool,
+    /// The rounds (frames rounded up to whole PPO updates) and the training reward.
+    pub schedule: Schedule,
     /// Item slots of the observation; a state with more items is an error.
     pub max_items: usize,
     /// PPO's hyper-parameters; a set-attention network must have `slots == max_items`.
     pub ppo: PpoConfig,
-    /// The training reward: the environment's, or the count-based exploration reward alone.
-    pub reward: TrainingReward,
-    /// ε of the count-based reward.
-    pub count_epsilon: f64,
 }
 
 /// PPO on the Ab-MDP, trained on `num_envs` copies and evaluated on a separate one.
@@ -169,14 +154,7 @@ impl<A: AbstractEnv> BaselineAgent<Ppo, A> {
                 set.slots, config.max_items
             )));
         }
-        let schedule = Schedule {
-            total_frames: config.total_frames,
-            frames_per_round: config.frames_per_round,
-            eval_episodes: config.eval_episodes,
-            eval_greedy: config.eval_greedy,
-            reward: config.reward,
-            count_epsilon: config.count_epsilon,
-        };
+        let schedule = config.schedule;
         let slots = (config.max_items, SLOTS_KEY);
         Self::build(
             (train, eval),
