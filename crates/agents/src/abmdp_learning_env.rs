@@ -1,5 +1,6 @@
 //! [`AbMdpLearningEnv`]: the Ab-MDP as a [`LearningEnv`] for the baselines that learn on it
-//! directly (PPO, Dreamer), and what their rounds share. It wraps an Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`]:
+//! directly (PPO, Dreamer), with the counts of their count-based training reward. It wraps an
+//! Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`]:
 //!
 //! - **observation**: the items of [`AbstractEnv::state`] in its (sorted) order, as `max_items`
 //!   slots of `identity embedding ‖ attribute one-hot ‖ presence flag`; slots past the state's
@@ -13,7 +14,6 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::{Arc, Mutex, MutexGuard};
-use std::time::Instant;
 
 use mead_abstraction::embedding::{HashedTextEmbedder, IdentityEmbedder};
 use mead_abstraction::rng::component_rng;
@@ -25,9 +25,7 @@ use mead_low_level::{LearningEnv, Outcome};
 use mead_planners::intrinsic_reward;
 use rand_chacha::rand_core::Rng as _;
 
-use crate::{
-    AgentError, EvalEpisode, RoundMetrics, RoundReport, RoundSeconds, TraceStep, TrainingReward,
-};
+use crate::AgentError;
 
 /// An Ab-MDP ([`AbstractEnv`]) as a [`LearningEnv`], counting the frames, transitions and
 /// episodes it runs: the observation is the state's items as `max_items` slots of identity
@@ -304,88 +302,6 @@ impl<A: AbstractEnv> LearningEnv for AbMdpLearningEnv<A> {
     }
 }
 
-/// Plays one evaluation episode of `env` from `seed`, each action from `choose(obs, mask,
-/// first)` (`first` on the episode's first observation), every abstract step recorded into
-/// `trace` if given. Success is the environment paying its reward at the end, as MEAD's
-/// evaluation counts it.
-pub(crate) fn play_episode<A: AbstractEnv>(
-    env: &mut AbMdpLearningEnv<A>,
-    seed: u64,
-    mut trace: Option<&mut Vec<TraceStep>>,
-    mut choose: impl FnMut(&[f32], &[bool], bool) -> Result<usize, AgentError>,
-) -> Result<EvalEpisode, AgentError> {
-    let (mut obs, mut mask) = (vec![0.0; env.obs_dim()], vec![false; env.num_actions()]);
-    env.reset(seed, &mut obs, &mut mask)
-        .map_err(AbMdpError::from)?;
-    let mut ep = EvalEpisode::new(seed);
-    loop {
-        let action = choose(&obs, &mask, ep.abstract_steps == 0)?;
-        let state = env.abmdp().state().clone();
-        let behaviour = env.behaviour(action);
-        env.step(action, &mut obs, &mut mask)
-            .map_err(AbMdpError::from)?;
-        let out = env.last_step().expect("a step was taken");
-        if let (Some(trace), Some(behaviour)) = (trace.as_deref_mut(), behaviour) {
-            trace.push(TraceStep {
-                state,
-                plan: None,
-                behaviour,
-                outcome: out.clone(),
-            });
-        }
-        ep.ret += out.reward;
-        ep.frames += out.frames;
-        ep.abstract_steps += 1;
-        if out.done() {
-            ep.success = out.reward > 0.5;
-            return Ok(ep);
-        }
-    }
-}
-
-/// The report of a learning baseline's round `round`: trained on `train` (`fit_steps`
-/// gradient steps, from `started` to `trained`), evaluated in `episodes` (`eval_frames` in
-/// all so far). The metrics a model-free learner lacks are zero: `model_accuracy`,
-/// `fit_resets`, `pairs`; `unique_transitions` counts the (identity, attribute, new
-/// attribute) triples seen to succeed in training. Collection and gradient steps
-/// interleave, so the whole training counts as fitting.
-pub(crate) fn learning_report<A: AbstractEnv>(
-    round: u32,
-    train: &[AbMdpLearningEnv<A>],
-    eval_frames: u64,
-    fit_steps: u64,
-    episodes: Vec<EvalEpisode>,
-    (started, trained): (Instant, Instant),
-) -> RoundReport {
-    let n = episodes.len().max(1) as f64;
-    let discovered: BTreeSet<_> = train.iter().flat_map(|e| e.discovered().iter()).collect();
-    let metrics = RoundMetrics {
-        round,
-        frames: train.iter().map(AbMdpLearningEnv::frames).sum(),
-        eval_frames,
-        eval_success: episodes.iter().filter(|e| e.success).count() as f64 / n,
-        eval_return: episodes.iter().map(|e| e.ret).sum::<f64>() / n,
-        model_accuracy: 0.0,
-        fit_steps,
-        fit_resets: 0,
-        unique_transitions: discovered.len(),
-        pairs: 0,
-        transitions: train.iter().map(AbMdpLearningEnv::transitions).sum(),
-        explore_episodes: train.iter().map(AbMdpLearningEnv::episodes).sum(),
-        interrupted_episodes: 0,
-    };
-    let seconds = RoundSeconds {
-        explore: 0.0,
-        fit: (trained - started).as_secs_f64(),
-        evaluate: trained.elapsed().as_secs_f64(),
-    };
-    RoundReport {
-        metrics,
-        episodes,
-        seconds,
-    }
-}
-
 /// The behaviour seeds of a learning baseline's Ab-MDPs, from the stream `component` of
 /// `seed`: the evaluation Ab-MDP's, then one per training copy.
 pub(crate) fn baseline_seeds(seed: u64, component: &str, copies: usize) -> Vec<u64> {
@@ -397,27 +313,4 @@ pub(crate) fn baseline_seeds(seed: u64, component: &str, copies: usize) -> Vec<u
 /// description, `dim` wide, its last word weighted `head_weight`.
 pub(crate) fn baseline_embedder(dim: usize, head_weight: f64) -> Arc<dyn IdentityEmbedder> {
     Arc::new(HashedTextEmbedder::new(dim).with_head_weight(head_weight))
-}
-
-/// The training copies of a baseline: `train` wrapped for `slots` item slots (`slots_key`
-/// names the setting), every copy rewarded as `reward` asks (the count reward's counts shared
-/// by all, with ε = `epsilon`).
-pub(crate) fn training_copies<A: AbstractEnv>(
-    train: Vec<A>,
-    embedder: &Arc<dyn IdentityEmbedder>,
-    (slots, slots_key): (usize, &'static str),
-    reward: TrainingReward,
-    epsilon: f64,
-) -> Result<Vec<AbMdpLearningEnv<A>>, AgentError> {
-    let counts = Arc::new(Mutex::new(ExplorationCounts::new(epsilon)));
-    train
-        .into_iter()
-        .map(|abmdp| {
-            let env = AbMdpLearningEnv::new(abmdp, embedder.clone(), slots, slots_key)?;
-            Ok(match reward {
-                TrainingReward::Extrinsic => env,
-                TrainingReward::Count => env.with_count_reward(counts.clone()),
-            })
-        })
-        .collect()
 }

@@ -63,7 +63,7 @@ mod ppo_baseline;
 mod random_explore;
 mod rounds;
 
-pub use abmdp_learning_env::AbMdpLearningEnv;
+pub use abmdp_learning_env::{AbMdpLearningEnv, ExplorationCounts};
 pub use baseline_agent::{BaselineAgent, BaselineLearner, Schedule, TrainingCopies};
 pub use checkpoint::{EnvCall, Logged};
 pub use config::{AgentSection, AgentsConfig, TrainingReward, setting_differences};

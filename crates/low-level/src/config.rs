@@ -69,32 +69,42 @@ impl Default for SetAttentionConfig {
     }
 }
 
+impl SetAttentionConfig {
+    /// Checks every field's range, and that `heads` divides `d_model`; the error names the
+    /// field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let width = Network::MAX_WIDTH as u64;
+        for (key, value, max) in [
+            ("slots", self.slots, 1024),
+            ("d_model", self.d_model, width),
+            ("heads", self.heads, 256),
+            ("layers", self.layers, 64),
+            ("ff_dim", self.ff_dim, width),
+        ] {
+            check_count(key, value as u64, 1, max)?;
+        }
+        if !self.d_model.is_multiple_of(self.heads) {
+            return Err(ConfigError::new(
+                "heads",
+                format!("({}) must divide d_model ({})", self.heads, self.d_model),
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Network {
     /// The widest encoder or hidden layer a config may ask for.
     pub const MAX_WIDTH: usize = 8192;
 
     /// Checks the network's own fields.
     fn validate(&self) -> Result<(), ConfigError> {
-        let Network::SetAttention(set) = self else {
-            return Ok(());
-        };
-        let width = Self::MAX_WIDTH as u64;
-        for (key, value, max) in [
-            ("network.set_attention.slots", set.slots, 1024),
-            ("network.set_attention.d_model", set.d_model, width),
-            ("network.set_attention.heads", set.heads, 256),
-            ("network.set_attention.layers", set.layers, 64),
-            ("network.set_attention.ff_dim", set.ff_dim, width),
-        ] {
-            check_count(key, value as u64, 1, max)?;
+        match self {
+            Network::SetAttention(set) => set
+                .validate()
+                .map_err(|e| e.within("network.set_attention")),
+            Network::Mlp => Ok(()),
         }
-        if !set.d_model.is_multiple_of(set.heads) {
-            return Err(ConfigError::new(
-                "network.set_attention.heads",
-                format!("({}) must divide d_model ({})", set.heads, set.d_model),
-            ));
-        }
-        Ok(())
     }
 
     /// Checks that observations of `obs_dim` floats and `num_actions` actions fit the

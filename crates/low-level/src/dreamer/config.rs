@@ -184,18 +184,6 @@ impl DreamerConfig {
         if let Some(starts) = self.imagination_starts {
             check_count("imagination_starts", starts as u64, 1, 1 << 24)?;
         }
-        let e = &self.encoder;
-        check_count("encoder.slots", e.slots as u64, 1, 4096)?;
-        check_count("encoder.d_model", e.d_model as u64, 1, 8192)?;
-        check_count("encoder.heads", e.heads as u64, 1, 256)?;
-        check_count("encoder.layers", e.layers as u64, 0, 64)?;
-        check_count("encoder.ff_dim", e.ff_dim as u64, 1, 8192)?;
-        if !e.d_model.is_multiple_of(e.heads) {
-            return Err(ConfigError::new(
-                "encoder.heads",
-                format!("must divide encoder.d_model ({})", e.d_model),
-            ));
-        }
-        Ok(())
+        self.encoder.validate().map_err(|e| e.within("encoder"))
     }
 }

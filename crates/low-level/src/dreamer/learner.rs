@@ -340,16 +340,10 @@ impl Dreamer {
         );
         let (d, a) = (self.dims.obs, self.dims.actions);
         for i in 0..n {
-            replay.push(
+            replay.push_first(
                 i,
-                ReplayStep {
-                    obs: &step.obs[i * d..(i + 1) * d],
-                    mask: &step.masks[i * a..(i + 1) * a],
-                    prev_action: None,
-                    reward: 0.0,
-                    terminated: false,
-                    first: true,
-                },
+                &step.obs[i * d..(i + 1) * d],
+                &step.masks[i * a..(i + 1) * a],
             );
         }
         Ok(DreamerSession {
@@ -394,14 +388,16 @@ impl Dreamer {
         let per_step = n as f64 * self.config.train_ratio / (batch * length) as f64;
         let mut stats = TrainStats::default();
         let mut finished = Vec::new();
+        // An episode's last observation allows no action.
+        let no_action = vec![false; a];
         for _ in 0..steps {
             let actions = if self.policy_steps < self.config.prefill as u64 {
                 (0..n)
                     .map(|i| {
                         random_legal(&session.step.masks[i * a..(i + 1) * a], &mut self.act_rng)
+                            .ok_or(DreamerError::NoLegalAction { env: i })
                     })
-                    .collect::<Result<Vec<_>, _>>()
-                    .map_err(|()| DreamerError::NoLegalAction { env: 0 })?
+                    .collect::<Result<Vec<_>, _>>()?
             } else {
                 let mut rng = self.act_rng.clone();
                 let actions = self.act(
@@ -422,7 +418,6 @@ impl Dreamer {
                 session.returns[i] += f64::from(reward);
                 let done = s.done(i);
                 let obs = if done { &s.final_obs } else { &s.obs };
-                let no_action = vec![false; a];
                 session.replay.push(
                     i,
                     ReplayStep {
@@ -440,17 +435,8 @@ impl Dreamer {
                 );
                 if done {
                     finished.push(std::mem::take(&mut session.returns[i]));
-                    session.replay.push(
-                        i,
-                        ReplayStep {
-                            obs: &s.obs[i * d..(i + 1) * d],
-                            mask: &s.masks[i * a..(i + 1) * a],
-                            prev_action: None,
-                            reward: 0.0,
-                            terminated: false,
-                            first: true,
-                        },
-                    );
+                    let (obs, mask) = (&s.obs[i * d..(i + 1) * d], &s.masks[i * a..(i + 1) * a]);
+                    session.replay.push_first(i, obs, mask);
                 }
                 session.firsts[i] = done;
             }
@@ -501,7 +487,8 @@ pub(crate) fn policy_probs(logits: &[f32], legal: &[bool], unimix: f64) -> Vec<f
         .collect()
 }
 
-fn argmax(xs: &[f32]) -> usize {
+/// The index of the first largest value.
+pub(crate) fn argmax(xs: &[f32]) -> usize {
     xs.iter()
         .enumerate()
         .fold((0, f32::NEG_INFINITY), |best, (i, &x)| {
@@ -510,11 +497,11 @@ fn argmax(xs: &[f32]) -> usize {
         .0
 }
 
-/// A uniformly drawn legal action; `Err` when there is none.
-fn random_legal(mask: &[bool], rng: &mut ComponentRng) -> Result<usize, ()> {
+/// A uniformly drawn legal action; `None` when there is none.
+fn random_legal(mask: &[bool], rng: &mut ComponentRng) -> Option<usize> {
     let legal: Vec<usize> = (0..mask.len()).filter(|&i| mask[i]).collect();
     if legal.is_empty() {
-        return Err(());
+        return None;
     }
-    Ok(legal[below(rng, legal.len() as u32) as usize])
+    Some(legal[below(rng, legal.len() as u32) as usize])
 }

@@ -270,8 +270,7 @@ fn open_loop_error(dreamer: &Dreamer) -> (f64, f64) {
                     rew_err += f64::from((reward - last_reward(&env, &pattern, t)).abs());
                     count += 1;
                 }
-                let out = env.step(action, &mut o, &mut m).unwrap();
-                let _ = out;
+                env.step(action, &mut o, &mut m).unwrap();
                 prev = vec![0.0; 2];
                 prev[action] = 1.0;
             }
@@ -301,9 +300,6 @@ fn chain_value(sabotage: Option<Sabotage>) -> (f32, f32) {
     let config = probe_config();
     let gamma = config.gamma as f32;
     let (dreamer, _, _) = trained(config, 332, sabotage, |_| Chain::default());
-    let (wm, _) = dreamer.inference();
-    let device = dreamer.device.clone().inner();
-    let dims = dreamer.dims;
     let mut filter = dreamer.filter(1);
     let mut obs = vec![0.0; OBS];
     write_state(0, &mut obs);
@@ -311,7 +307,6 @@ fn chain_value(sabotage: Option<Sabotage>) -> (f32, f32) {
     dreamer
         .act(&mut filter, &obs, &[true], &[true], ActMode::Mode, &mut rng)
         .unwrap();
-    let _ = (wm, device, dims);
     let feat = Tensor::cat(vec![filter.h.clone(), filter.z.clone()], 1);
     let value = dreamer.twohot.decode(dreamer.critic.valid().forward(feat))[0];
     (value, 1.0 + gamma + gamma * gamma)

@@ -104,6 +104,22 @@ impl Replay {
         }
     }
 
+    /// Appends copy `copy`'s first step of an episode: observation `obs` with `mask`, no
+    /// previous action, no reward.
+    pub fn push_first(&mut self, copy: usize, obs: &[f32], mask: &[bool]) {
+        self.push(
+            copy,
+            ReplayStep {
+                obs,
+                mask,
+                prev_action: None,
+                reward: 0.0,
+                terminated: false,
+                first: true,
+            },
+        );
+    }
+
     /// Whether a sequence of `length` steps can be drawn.
     pub fn ready(&self, length: usize) -> bool {
         self.streams.iter().any(|s| s.len() >= length)

@@ -13,7 +13,7 @@ use crate::dreamer::Dreamer;
 use crate::dreamer::dist::{
     kl, mixed_log_probs, read, sample_index, sample_one_hot, sample_straight_through, symlog,
 };
-use crate::dreamer::learner::policy_probs;
+use crate::dreamer::learner::{argmax, policy_probs};
 use crate::dreamer::replay::{Batch, Replay};
 
 /// A bug planted on purpose, to show that a probe catches it (set only by the probes).
@@ -298,8 +298,7 @@ impl Dreamer {
                 let row = &mask_logits[i * a..(i + 1) * a];
                 let mut legal: Vec<bool> = row.iter().map(|&x| x > 0.0).collect();
                 if !legal.contains(&true) {
-                    let best = (0..a).fold(0, |b, j| if row[j] > row[b] { j } else { b });
-                    legal[best] = true;
+                    legal[argmax(row)] = true;
                 }
                 let probs = policy_probs(&logits[i * a..(i + 1) * a], &legal, unimix);
                 let action = sample_index(&probs, &mut self.imagine_rng);
@@ -335,7 +334,7 @@ impl Dreamer {
         let n = imagined.start_conts.len();
         let a = self.dims.actions;
         let all = Tensor::cat(imagined.feats.clone(), 0);
-        let values = self.twohot.decode(self.critic.valid().forward(all));
+        let values = self.twohot.decode(self.critic.valid().forward(all.clone()));
         let conts = if self.sabotage == Some(Sabotage::IgnoreContinue) {
             vec![1.0; imagined.conts.len()]
         } else {
@@ -357,7 +356,9 @@ impl Dreamer {
         let dev = self.device.clone();
         let rows = horizon * n;
         let vector = |xs: Vec<f32>| Tensor::<1>::from_data(TensorData::new(xs, [rows]), &dev);
-        let inputs = Tensor::cat(imagined.feats[..horizon].to_vec(), 0).autodiff();
+        // Steps 0..H, the ones the actor acted in and the critic is trained on.
+        let first = all.narrow(0, 0, rows);
+        let inputs = first.clone().autodiff();
 
         let legal =
             Tensor::<2>::from_data(TensorData::new(imagined.legal.clone(), [rows, a]), &dev);
@@ -377,7 +378,6 @@ impl Dreamer {
         clip_global_norm(&self.actor, &mut grads, cfg.actor_critic_grad_clip);
         self.actor = self.actor_opt.step(cfg.actor_lr, self.actor.clone(), grads);
 
-        let first = Tensor::cat(imagined.feats[..horizon].to_vec(), 0);
         let slow_values = self.twohot.decode(self.slow.forward(first));
         let logits = self.critic.forward(inputs);
         let critic_loss = (weight
