@@ -47,6 +47,11 @@ jobs:
           - { matrix: generative-vs-discriminative, cell: 20k+generative }
           - { matrix: generative-vs-discriminative, cell: 50k+discriminative }
           - { matrix: generative-vs-discriminative, cell: 50k+generative }
+          - { matrix: learned-map-data, cell: freeze-horn+hand-crafted }
+          - { matrix: learned-map-data, cell: freeze-horn+data-10 }
+          - { matrix: learned-map-data, cell: freeze-horn+data-25 }
+          - { matrix: learned-map-data, cell: freeze-horn+data-50 }
+          - { matrix: learned-map-data, cell: freeze-horn+data-100 }
           - { matrix: paper-ablations, cell: freeze-wand+attention }
           - { matrix: paper-ablations, cell: freeze-wand+count }
           - { matrix: paper-ablations, cell: freeze-wand+random-explore }

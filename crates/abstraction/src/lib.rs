@@ -40,6 +40,7 @@ mod env;
 mod goal;
 mod item;
 mod learned;
+mod learned_map;
 mod model;
 mod object_map;
 mod observed;
@@ -62,6 +63,10 @@ pub use env::{Env, EnvError, Step};
 pub use goal::Goal;
 pub use item::{Attribute, Identity, Item};
 pub use learned::{BehaviourPolicy, LearnedBehaviours, PolicyShapeError};
+pub use learned_map::{
+    ABSENT_TOKEN, DataPolicy, Describe, EncodedObs, Labelled, LearnedMap, MapInput, MapInputShape,
+    MapLearningEnv, MapPredictor, MapShapeError,
+};
 pub use model::{Outcome, SuccessModel};
 pub use object_map::{AbstractExpert, Behaviours, ObjectMap};
 pub use observed::{Observed, ObservedEnv, ObservedStep};

@@ -34,6 +34,6 @@ pub mod registry;
 
 pub use env_config::EnvConfig;
 pub use registry::{
-    BehaviourSource, CUSTOM_CRAFTING, EnvKind, RegistryError, TaskOptions, TaskSpec, lookup,
-    resolve, tasks,
+    BehaviourSource, CUSTOM_CRAFTING, EnvKind, MapSource, RegistryError, TaskOptions, TaskSpec,
+    lookup, resolve, tasks,
 };

@@ -6,18 +6,19 @@ use std::fmt;
 use std::sync::Arc;
 
 use mead_abstraction::{
-    AbMdp, AbMdpError, AbstractEnv, Attribute, BehaviourPolicy, Goal, Identity, Item,
-    LearnedBehaviours, ObjectMap, Observed, ObservedEnv, PolicyShapeError,
+    AbMdp, AbMdpError, AbstractEnv, Attribute, BehaviourPolicy, DataPolicy, Goal, Identity, Item,
+    Labelled, LearnedBehaviours, LearnedMap, MapLearningEnv, MapPredictor, MapShapeError,
+    ObjectMap, Observed, ObservedEnv, PolicyShapeError,
 };
 use thiserror::Error;
 
 use crate::EnvConfig;
 use crate::crafting::{CraftingTask, CraftingWorldTask, TaskFileError, make_world_abmdp};
 use crate::minihack::behaviours::MiniHackBehaviours;
-use crate::minihack::glyphs::AGENT;
+use crate::minihack::glyphs::{self, AGENT};
 use crate::minihack::map::{MiniHackMap, attr};
 use crate::minihack::nle::{BridgeError, NleConfig, NleEnv};
-use crate::minihack::{LiteEnv, MiniHackEnv, MiniHackPolicyInput, NleObs, Task};
+use crate::minihack::{LiteEnv, MiniHackEnv, MiniHackMapInput, MiniHackPolicyInput, NleObs, Task};
 
 /// The id of a crafting world of your own: `[env] spawn_file` names its task file.
 pub const CUSTOM_CRAFTING: &str = "crafting/custom";
@@ -75,6 +76,25 @@ impl fmt::Debug for BehaviourSource {
     }
 }
 
+/// Where the object map M comes from.
+#[derive(Clone, Default)]
+pub enum MapSource {
+    /// The environment family's hand-crafted map (the default).
+    #[default]
+    HandCrafted,
+    /// A trained map network over the family's map input (MiniHack only).
+    Learned(Arc<dyn MapPredictor>),
+}
+
+impl fmt::Debug for MapSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            MapSource::HandCrafted => "HandCrafted",
+            MapSource::Learned(_) => "Learned",
+        })
+    }
+}
+
 /// How [`TaskSpec::build`] builds an Ab-MDP.
 #[derive(Clone, Debug)]
 pub struct TaskOptions {
@@ -88,6 +108,8 @@ pub struct TaskOptions {
     pub bridge: NleConfig,
     /// Scripted or learned behaviours.
     pub behaviours: BehaviourSource,
+    /// The hand-crafted or a learned object map.
+    pub map: MapSource,
 }
 
 impl TaskOptions {
@@ -100,6 +122,7 @@ impl TaskOptions {
             behaviour_items: 1,
             bridge: NleConfig::default(),
             behaviours: BehaviourSource::Scripted,
+            map: MapSource::HandCrafted,
         }
     }
 
@@ -113,6 +136,12 @@ impl TaskOptions {
     /// The same options on `behaviours`.
     pub fn with_behaviours(mut self, behaviours: BehaviourSource) -> Self {
         self.behaviours = behaviours;
+        self
+    }
+
+    /// The same options on `map`.
+    pub fn with_map(mut self, map: MapSource) -> Self {
+        self.map = map;
         self
     }
 }
@@ -165,6 +194,17 @@ pub enum RegistryError {
     /// The learned policy does not fit the task.
     #[error(transparent)]
     Policy(#[from] PolicyShapeError),
+    /// The task cannot run on, or label data for, a learned object map.
+    #[error("task {id:?} has no learned object map: {why}")]
+    LearnedMap {
+        /// The task id.
+        id: String,
+        /// Why not.
+        why: String,
+    },
+    /// The learned map does not fit the task.
+    #[error(transparent)]
+    MapShape(#[from] MapShapeError),
 }
 
 fn agent(attribute: Attribute) -> Goal {
@@ -306,6 +346,9 @@ impl TaskSpec {
     pub fn build(&self, options: &TaskOptions) -> Result<Box<dyn AbstractEnv>, RegistryError> {
         let learned = matches!(options.behaviours, BehaviourSource::Learned { .. });
         self.check(options.behaviour_items, learned)?;
+        if matches!(options.map, MapSource::Learned(_)) {
+            self.check_learned_map()?;
+        }
         let (seed, k) = (options.behaviour_seed, options.k);
         let task = match &self.env {
             EnvKind::Crafting(world) => {
@@ -320,7 +363,16 @@ impl TaskSpec {
             EnvKind::MiniHackLite(_) => MiniHackEnv::Lite(Box::new(LiteEnv::new(task))),
             _ => MiniHackEnv::Real(NleEnv::new(task, options.bridge.clone())?),
         };
-        let map = MiniHackMap::new(task);
+        let map: Box<dyn ObjectMap<NleObs>> = match &options.map {
+            MapSource::HandCrafted => Box::new(MiniHackMap::new(task)),
+            MapSource::Learned(predictor) => Box::new(LearnedMap::new::<NleObs>(
+                Arc::clone(predictor),
+                Arc::new(MiniHackMapInput::new(task)),
+                task.actions().len(),
+                attr::NAMES.to_vec(),
+                Arc::new(|identity: Identity| glyphs::describe(identity.0 as i16)),
+            )?),
+        };
         Ok(match &options.behaviours {
             BehaviourSource::Scripted => Box::new(AbMdp::new(
                 env,
@@ -346,6 +398,47 @@ impl TaskSpec {
                 Box::new(AbMdp::new(env, map, behaviours, k)?)
             }
         })
+    }
+
+    /// Checks that the task can run on a learned object map: the MiniHack tasks (lite or
+    /// real) have a map input; crafting has none.
+    pub fn check_learned_map(&self) -> Result<(), RegistryError> {
+        match self.env {
+            EnvKind::Crafting(_) => Err(RegistryError::LearnedMap {
+                id: self.id.clone(),
+                why: "the crafting game has no map input for one".into(),
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// The task's lite environment labelled by its hand-crafted map, with its family's map
+    /// input and its scripted behaviours (seeded by `behaviour_seed`, run for at most `k`
+    /// unchanged steps), collected by `policy`: what a learned map's training data is drawn
+    /// from (the MiniHack-lite tasks).
+    pub fn map_learning(
+        &self,
+        policy: DataPolicy,
+        k: u32,
+        behaviour_seed: u64,
+    ) -> Result<Box<dyn MapLearningEnv>, RegistryError> {
+        let task = match self.env {
+            EnvKind::MiniHackLite(task) => task,
+            _ => {
+                return Err(RegistryError::LearnedMap {
+                    id: self.id.clone(),
+                    why: "map training data is drawn from the MiniHack-lite tasks (minihack/...) only".into(),
+                });
+            }
+        };
+        Ok(Box::new(Labelled::new(
+            LiteEnv::new(task),
+            MiniHackMap::new(task),
+            MiniHackBehaviours::new(task, behaviour_seed),
+            Arc::new(MiniHackMapInput::new(task)),
+            policy,
+            k,
+        )))
     }
 
     /// The task's low-level environment seen through its object map, with its family's

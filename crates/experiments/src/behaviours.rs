@@ -30,8 +30,9 @@ pub const BEHAVIOUR_EVENTS_FILE: &str = "events.out.tfevents.behaviours";
 pub const BEHAVIOUR_CURVE_HEADER: &str =
     "update,frames,attempts,successes,success_rate,entropy,value_loss,approx_kl\n";
 
-/// The learned behaviours of a run, as the task builder takes them: the policy loaded from
-/// the run folder if an earlier run of it trained one (training is deterministic, so it is
+/// The learned behaviours of a run, as the task builder takes them: the policy
+/// `behaviours.path` names, else the one loaded from the run folder if an earlier run of it
+/// trained one (training is deterministic, so it is
 /// the one this run would train), else trained for `behaviours.frames` primitive steps on
 /// copies of the task's observed environment, with its curve, its per-kind table and its
 /// weights written into the folder.
@@ -50,6 +51,9 @@ pub fn learned_behaviours(
     };
     let dir = folder.dir().join(BEHAVIOUR_POLICY_DIR);
     let learn_seed = mead_abstraction::rng::fnv1a64(format!("behaviours/{seed}").as_bytes());
+    if let Some(path) = &b.path {
+        return Ok(source(Ppo::load(path, learn_seed)?));
+    }
     if dir.join(PPO_FILE).exists() && folder.dir().join(BEHAVIOUR_CURVE_FILE).exists() {
         return Ok(source(Ppo::load(&dir, learn_seed)?));
     }
@@ -153,4 +157,69 @@ fn kinds_csv(all: &AttemptTally, late: &AttemptTally, names: &[&str]) -> String 
         );
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use mead_envs::lookup;
+    use mead_low_level::{PPO_FILE, Ppo};
+
+    use crate::{Existing, ExperimentConfig, RunOptions, run_seed};
+
+    #[test]
+    fn a_policy_saved_by_an_earlier_run_is_loaded_by_path_and_a_bad_one_is_refused() {
+        let root = std::env::temp_dir().join(format!("mead-behaviours-{}", std::process::id()));
+        let spec = lookup("minihack/freeze-wand").unwrap();
+        let config = ExperimentConfig::default().behaviours;
+        let obs_dim = spec.observed(config.radius).unwrap().input_dim();
+        let actions = spec.minihack_task().unwrap().actions().len();
+        let policy = root.join("policy");
+        Ppo::new(config.ppo.clone(), obs_dim, actions, 1)
+            .unwrap()
+            .save(&policy)
+            .unwrap();
+        let narrow = root.join("narrow");
+        Ppo::new(config.ppo, obs_dim - 1, actions, 1)
+            .unwrap()
+            .save(&narrow)
+            .unwrap();
+        let base = "name = \"lb\"\ntask = \"minihack/freeze-wand\"\nseeds = [0]\n";
+        let run = |dir: &std::path::Path, name: &str| {
+            let sets: Vec<String> = [
+                "behaviours.kind=\"learned\"".to_owned(),
+                format!("behaviours.path=\"{}\"", dir.display()),
+                "agent.total_frames=500".into(),
+                "agent.frames_per_round=500".into(),
+                "agent.eval_episodes=2".into(),
+                "model.min_steps=20".into(),
+                "model.max_steps=20".into(),
+            ]
+            .into();
+            let config =
+                ExperimentConfig::from_str_with(&base.replace("lb", name), "lb.toml", &sets)?;
+            let opts = RunOptions {
+                progress: false,
+                existing: Existing::Refuse,
+                ..RunOptions::new(root.join("runs"))
+            };
+            run_seed(&config, 0, &opts)
+        };
+        run("policy".as_ref(), "relative").unwrap_err();
+        run(&policy, "loads").unwrap();
+        let folder = root.join("runs/loads/0");
+        assert!(folder.join("metrics.jsonl").is_file());
+        assert!(
+            !folder.join(super::BEHAVIOUR_CURVE_FILE).exists(),
+            "loaded, not trained"
+        );
+        let err = run(&narrow, "narrow").unwrap_err().to_string();
+        assert!(
+            err.contains(&format!("{}", obs_dim - 1)) && err.contains(&obs_dim.to_string()),
+            "{err}"
+        );
+        std::fs::write(narrow.join(PPO_FILE), "{").unwrap();
+        let err = run(&narrow, "corrupt").unwrap_err().to_string();
+        assert!(err.contains(PPO_FILE), "{err}");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 }

@@ -9,7 +9,7 @@ use mead_abstraction::ConfigError;
 use mead_abstraction::config::{check_count, check_probability};
 use mead_agents::AgentsConfig;
 use mead_envs::{EnvConfig, RegistryError};
-use mead_low_level::{BehaviourKind, BehavioursConfig};
+use mead_low_level::{BehaviourKind, BehavioursConfig, MapConfig, MapKind};
 use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
@@ -42,6 +42,9 @@ pub struct ExperimentConfig {
     pub env: EnvConfig,
     /// The behaviours' low-level policies: scripted, or learned first.
     pub behaviours: BehavioursConfig,
+    /// The object map: hand-crafted, or learned first.
+    #[serde(skip_serializing_if = "MapConfig::is_default")]
+    pub map: MapConfig,
     /// Transfer: the pre-training stage this run fine-tunes from (none: from scratch).
     #[serde(skip_serializing_if = "TransferSection::is_empty")]
     pub transfer: TransferSection,
@@ -60,6 +63,7 @@ impl Default for ExperimentConfig {
             output: OutputSection::default(),
             env: EnvConfig::default(),
             behaviours: BehavioursConfig::default(),
+            map: MapConfig::default(),
             transfer: TransferSection::default(),
             agents: AgentsConfig::default(),
         }
@@ -301,6 +305,43 @@ impl ExperimentConfig {
             };
             ConfigError::new(key, e.to_string())
         })?;
+        if let Some(path) = &self.behaviours.path
+            && !path.join(mead_low_level::PPO_FILE).is_file()
+        {
+            return Err(ConfigError::new(
+                "behaviours.path",
+                format!(
+                    "{} holds no saved behaviour policy ({})",
+                    path.display(),
+                    mead_low_level::PPO_FILE
+                ),
+            ));
+        }
+        self.map.validate().map_err(|e| e.within("map"))?;
+        if self.map.kind == MapKind::Learned {
+            spec.check_learned_map()
+                .map_err(|e| ConfigError::new("map.kind", e.to_string()))?;
+            if let Some(id) = &self.map.data_task {
+                mead_envs::lookup(id)
+                    .and_then(|data| data.map_learning(self.map.policy, 8, 0).map(|_| ()))
+                    .map_err(|e| ConfigError::new("map.data_task", e.to_string()))?;
+            } else if self.map.path.is_none() {
+                spec.map_learning(self.map.policy, 8, 0)
+                    .map_err(|e| ConfigError::new("map.kind", e.to_string()))?;
+            }
+            if let Some(path) = &self.map.path
+                && !path.join(mead_low_level::map_learning::MAP_FILE).is_file()
+            {
+                return Err(ConfigError::new(
+                    "map.path",
+                    format!(
+                        "{} holds no saved object map ({})",
+                        path.display(),
+                        mead_low_level::map_learning::MAP_FILE
+                    ),
+                ));
+            }
+        }
         if let Some(file) = &self.transfer.pretrain
             && !file.is_file()
         {

@@ -61,6 +61,9 @@ pub enum ExperimentError {
     /// Behaviour learning failed.
     #[error("behaviour learning: {0}")]
     Behaviours(#[from] mead_low_level::PpoError),
+    /// Learning, saving or loading the object map failed.
+    #[error("object map: {0}")]
+    Map(#[from] mead_low_level::MapLearningError),
 }
 
 impl ExperimentError {

@@ -40,6 +40,7 @@ mod graph;
 mod lock;
 mod matrix;
 mod matrix_report;
+mod object_map;
 mod plot;
 mod provenance;
 mod report;
@@ -67,6 +68,7 @@ pub use matrix_report::{
     CellSummary, matrix_report_markdown, summarize_matrix, write_matrix_report,
 };
 pub use mead_agents::{DREAMER_DIR, MODEL_DIR, PPO_DIR};
+pub use object_map::{MAP_ACCURACY_FILE, MAP_CURVE_FILE, MapReport, OBJECT_MAP_DIR, learned_map};
 pub use plot::{Curve, comparison_svg, learning_curve_svg, mean_and_ci, transfer_svg};
 pub use provenance::{PROVENANCE_FILE, Provenance, read_provenance};
 pub use report::{Summary, report_markdown, report_table, summarize};

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use mead_agents::{RoundAgent, RoundMetrics, RoundReport, build_agent, setting_differences};
-use mead_envs::{BehaviourSource, TaskOptions};
-use mead_low_level::BehaviourKind;
+use mead_envs::{BehaviourSource, MapSource, TaskOptions};
+use mead_low_level::{BehaviourKind, MapKind};
 
 use crate::ExperimentError;
 use crate::behaviours::learned_behaviours;
@@ -15,6 +15,7 @@ use crate::checkpoint::{find_checkpoint, write_checkpoint};
 use crate::config::ExperimentConfig;
 use crate::folder::{CONFIG_FILE, Existing, Found, METRICS_FILE, RunFolder};
 use crate::graph::write_world_graph;
+use crate::object_map::learned_map;
 use crate::plot::{Curve, learning_curve_svg};
 use crate::provenance::Provenance;
 use crate::timing::TimingLine;
@@ -78,17 +79,26 @@ pub fn run_seed(
             opts.existing,
         )
     };
-    let (folder, behaviours) = match config.behaviours.kind {
-        BehaviourKind::Scripted => (None, BehaviourSource::Scripted),
-        BehaviourKind::Learned => {
-            let folder = open()?;
-            let learned = learned_behaviours(config, &spec, seed, &folder, opts.progress)?;
-            (Some(folder), learned)
+    // A learned stage writes into the run folder, so it is opened first.
+    let learned_stage =
+        config.behaviours.kind == BehaviourKind::Learned || config.map.kind == MapKind::Learned;
+    let folder = if learned_stage { Some(open()?) } else { None };
+    let behaviours = match (config.behaviours.kind, &folder) {
+        (BehaviourKind::Learned, Some(folder)) => {
+            learned_behaviours(config, &spec, seed, folder, opts.progress)?
         }
+        _ => BehaviourSource::Scripted,
+    };
+    let map = match (config.map.kind, &folder) {
+        (MapKind::Learned, Some(folder)) => {
+            learned_map(config, &spec, seed, folder, opts.progress)?
+        }
+        _ => MapSource::HandCrafted,
     };
     let options = TaskOptions::new(0, config.agents.agent.k)
         .with_env(&config.env)
-        .with_behaviours(behaviours);
+        .with_behaviours(behaviours)
+        .with_map(map);
     let mut agent = build_agent(&config.agents, &spec.goal, seed, &mut |behaviour_seed| {
         let options = TaskOptions {
             behaviour_seed,

@@ -28,6 +28,10 @@ pub enum BehaviourKind {
 pub struct BehavioursConfig {
     /// Scripted or learned behaviours.
     pub kind: BehaviourKind,
+    /// A policy trained by an earlier run (its `behaviour_policy` folder); absent trains one
+    /// in the run folder.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<std::path::PathBuf>,
     /// Primitive steps of behaviour learning, counted apart from MEAD's frames (1.5M).
     pub frames: u64,
     /// Environment copies trained on together (8).
@@ -59,6 +63,7 @@ impl Default for BehavioursConfig {
     fn default() -> Self {
         Self {
             kind: BehaviourKind::Scripted,
+            path: None,
             frames: 1_500_000,
             num_envs: 8,
             follow_through: 0.5,
@@ -98,6 +103,12 @@ impl BehavioursConfig {
         check_number("ending_penalty", self.ending_penalty, 0.0, 1e6)?;
         check_probability("ending_penalty_from", self.ending_penalty_from)?;
         check_count("radius", u64::from(self.radius), 0, 20)?;
+        if self.kind == BehaviourKind::Scripted && self.path.is_some() {
+            return Err(ConfigError::new(
+                "path",
+                "names a learned policy, but `kind` is \"scripted\"",
+            ));
+        }
         match self.ppo.validate_for(self.num_envs) {
             Ok(()) => Ok(()),
             Err(crate::PpoError::InvalidConfig(e)) => Err(e.within("ppo")),

@@ -7,7 +7,7 @@
 use mead_abstraction::rng::{ComponentRng, unit};
 
 /// One standard normal draw (Box–Muller on two unit floats).
-fn standard_normal(rng: &mut ComponentRng) -> f64 {
+pub(crate) fn standard_normal(rng: &mut ComponentRng) -> f64 {
     let u = 1.0 - unit(rng); // in (0, 1], so the log is finite
     let v = unit(rng);
     (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()

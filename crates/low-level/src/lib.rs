@@ -61,6 +61,7 @@ mod error;
 mod gae;
 mod init;
 mod learn_behaviours;
+pub mod map_learning;
 mod network;
 mod policy;
 mod ppo;
@@ -82,6 +83,9 @@ pub use dreamer::{
 };
 pub use error::PpoError;
 pub use learn_behaviours::{BehaviourCurveRow, LearnedPolicy, learn_behaviours};
+pub use map_learning::{
+    LearnedObjectMap, MapAccuracy, MapConfig, MapKind, MapLearningError, collect_map_data,
+};
 pub use policy::PolicyOutput;
 pub use ppo::{Ppo, TrainingSession};
 pub use stats::UpdateStats;

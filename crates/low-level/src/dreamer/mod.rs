@@ -19,7 +19,7 @@
 
 mod checkpoint;
 mod config;
-mod dist;
+pub(crate) mod dist;
 mod error;
 mod learner;
 mod nets;
