@@ -412,6 +412,19 @@ impl TaskSpec {
         }
     }
 
+    /// Checks that a learned map's training data can be drawn from this task (the
+    /// MiniHack-lite tasks), and gives its MiniHack task.
+    pub fn map_data_task(&self) -> Result<Task, RegistryError> {
+        match self.env {
+            EnvKind::MiniHackLite(task) => Ok(task),
+            _ => Err(RegistryError::LearnedMap {
+                id: self.id.clone(),
+                why: "map training data is drawn from the MiniHack-lite tasks (minihack/...) only"
+                    .into(),
+            }),
+        }
+    }
+
     /// The task's lite environment labelled by its hand-crafted map, with its family's map
     /// input and its scripted behaviours (seeded by `behaviour_seed`, run for at most `k`
     /// unchanged steps), collected by `policy`: what a learned map's training data is drawn
@@ -422,15 +435,7 @@ impl TaskSpec {
         k: u32,
         behaviour_seed: u64,
     ) -> Result<Box<dyn MapLearningEnv>, RegistryError> {
-        let task = match self.env {
-            EnvKind::MiniHackLite(task) => task,
-            _ => {
-                return Err(RegistryError::LearnedMap {
-                    id: self.id.clone(),
-                    why: "map training data is drawn from the MiniHack-lite tasks (minihack/...) only".into(),
-                });
-            }
-        };
+        let task = self.map_data_task()?;
         Ok(Box::new(Labelled::new(
             LiteEnv::new(task),
             MiniHackMap::new(task),

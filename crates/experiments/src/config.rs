@@ -323,10 +323,10 @@ impl ExperimentConfig {
                 .map_err(|e| ConfigError::new("map.kind", e.to_string()))?;
             if let Some(id) = &self.map.data_task {
                 mead_envs::lookup(id)
-                    .and_then(|data| data.map_learning(self.map.policy, 8, 0).map(|_| ()))
+                    .and_then(|data| data.map_data_task())
                     .map_err(|e| ConfigError::new("map.data_task", e.to_string()))?;
             } else if self.map.path.is_none() {
-                spec.map_learning(self.map.policy, 8, 0)
+                spec.map_data_task()
                     .map_err(|e| ConfigError::new("map.kind", e.to_string()))?;
             }
             if let Some(path) = &self.map.path

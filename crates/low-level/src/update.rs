@@ -141,7 +141,7 @@ fn ppo_loss(net: &ActorCritic, batch: &Minibatch, config: &PpoConfig) -> (Tensor
 }
 
 /// Fisher–Yates with unbiased draws.
-fn shuffle(order: &mut [usize], rng: &mut ComponentRng) {
+pub(crate) fn shuffle(order: &mut [usize], rng: &mut ComponentRng) {
     for i in (1..order.len()).rev() {
         let j = below(rng, (i + 1) as u32) as usize;
         order.swap(i, j);

@@ -32,5 +32,6 @@ mod probes;
 pub use checkpoint::{ACTOR_FILE, CRITIC_FILE, DREAMER_FILE, WORLD_MODEL_FILE};
 pub use config::{DreamerConfig, DreamerSize};
 pub use error::DreamerError;
+pub(crate) use learner::argmax;
 pub use learner::{ActMode, Dreamer, DreamerSession, Filter, TrainStats};
 pub use train::TrainStep;

@@ -1,19 +1,22 @@
-//! Training the map network by cross-entropy on the hand-crafted map's labels (paper App.
-//! "Learning Object-Centric Map": Adam, batch 4 096, learning rate 3e-4), its accuracy on
-//! held-out samples, and the trained map as a [`MapPredictor`].
+//! Training the map network by cross-entropy on the hand-crafted map's labels with Adam
+//! (paper App. "Learning Object-Centric Map"; the batch and learning rate are
+//! [`MapConfig`]'s), its accuracy on held-out samples, and the trained map as a
+//! [`MapPredictor`].
 
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::activation::log_softmax;
 use burn::tensor::{Device, Int, Tensor, TensorData};
-use mead_abstraction::rng::{below, component_rng};
+use mead_abstraction::rng::component_rng;
 use mead_abstraction::{
     AbstractState, Attribute, EncodedObs, Identity, Item, MapInputShape, MapPredictor,
 };
 
+use crate::dreamer::argmax;
 use crate::dreamer::dist::read;
 use crate::map_learning::net::{MapBatch, MapDims, MapNet};
 use crate::map_learning::{MapConfig, MapData, MapLearningError, MapVocab, check_shape};
+use crate::update::shuffle;
 
 /// A trained object map: the network, its vocabularies and shapes.
 #[derive(Debug)]
@@ -52,15 +55,23 @@ pub struct MapAccuracy {
     pub per_attribute: Vec<[usize; 2]>,
 }
 
+/// One sample as the network reads it: the observation before, the action (`None`: an
+/// episode's first observation), the observation after.
+type Reading<'a> = (&'a EncodedObs, Option<usize>, &'a EncodedObs);
+
+/// The readings of `rows` of `data`.
+fn readings<'a>(data: &'a MapData, rows: &[usize]) -> Vec<Reading<'a>> {
+    rows.iter()
+        .map(|&r| {
+            let s = data.samples[r];
+            (&data.obs[s.before], s.action, &data.obs[s.after])
+        })
+        .collect()
+}
+
 /// The samples of one batch, as the network's tensors.
-fn batch(
-    data: &MapData,
-    rows: &[usize],
-    vocab: &MapVocab,
-    dims: &MapDims,
-    device: &Device,
-) -> MapBatch {
-    let b = rows.len();
+fn batch(samples: &[Reading<'_>], vocab: &MapVocab, dims: &MapDims, device: &Device) -> MapBatch {
+    let b = samples.len();
     let shape = dims.shape;
     let cells = shape.rows * shape.cols;
     let mut grids = vec![0i64; 2 * b * cells];
@@ -68,24 +79,20 @@ fn batch(
     let width = 2 * (shape.features + 2 * dims.inputs);
     let mut features = Vec::with_capacity(b * width);
     let mut actions = Vec::with_capacity(b);
-    for (j, &r) in rows.iter().enumerate() {
-        let s = data.samples[r];
-        for (frame, obs) in [&data.obs[s.before], &data.obs[s.after]]
-            .into_iter()
-            .enumerate()
-        {
+    for (j, &(before, action, after)) in samples.iter().enumerate() {
+        for (frame, obs) in [before, after].into_iter().enumerate() {
             let at = (frame * b + j) * cells;
             for (g, &c) in grids[at..at + cells].iter_mut().zip(&obs.grid) {
                 *g = vocab.input_row(c);
             }
         }
-        for obs in [&data.obs[s.before], &data.obs[s.after]] {
+        for obs in [before, after] {
             tokens.extend(obs.tokens.iter().map(|&t| vocab.input_row(t)));
         }
-        for obs in [&data.obs[s.before], &data.obs[s.after]] {
+        for obs in [before, after] {
             features.extend_from_slice(&obs.features);
         }
-        for obs in [&data.obs[s.before], &data.obs[s.after]] {
+        for obs in [before, after] {
             // Which categories the grid shows, then which the grid or the tokens show.
             let at = features.len();
             features.resize(at + 2 * dims.inputs, 0.0);
@@ -98,10 +105,7 @@ fn batch(
                 features[at + dims.inputs + vocab.input_row(t) as usize] = 1.0;
             }
         }
-        actions.push(
-            s.action
-                .map_or(dims.actions - 1, |a| a.min(dims.actions - 2)) as i64,
-        );
+        actions.push(action.map_or(dims.actions - 1, |a| a.min(dims.actions - 2)) as i64);
     }
     let int = |v: Vec<i64>| {
         let n = v.len();
@@ -152,16 +156,13 @@ fn targets(
     )
 }
 
-/// The argmax of each row of `width` values.
+/// The argmax of each row of `width` values (of its values after the first, with
+/// `skip_first`).
 fn argmaxes(values: &[f32], width: usize, skip_first: bool) -> Vec<usize> {
+    let from = usize::from(skip_first);
     values
         .chunks(width)
-        .map(|row| {
-            let from = usize::from(skip_first);
-            (from..width)
-                .max_by(|&a, &b| row[a].total_cmp(&row[b]).then(b.cmp(&a)))
-                .unwrap_or(0)
-        })
+        .map(|row| from + argmax(&row[from..]))
         .collect()
 }
 
@@ -198,17 +199,15 @@ impl LearnedObjectMap {
         let mut curve = Vec::with_capacity(config.steps);
         for step in 1..=config.steps {
             if cursor + size > n {
-                // A fresh shuffle (Fisher–Yates) each pass over the data.
-                for i in (1..n).rev() {
-                    order.swap(i, below(&mut rng, i as u32 + 1) as usize);
-                }
+                // A fresh shuffle each pass over the data.
+                shuffle(&mut order, &mut rng);
                 cursor = 0;
             }
             let rows = &order[cursor..cursor + size];
             cursor += size;
             let (id_target, attr_target) = targets(data, rows, &vocab, &dims, &device);
             let (id_logits, attr_logits) =
-                net.forward(batch(data, rows, &vocab, &dims, &device), &dims);
+                net.forward(batch(&readings(data, rows), &vocab, &dims, &device), &dims);
             let per_slot = (size * config.slots) as f64;
             let loss = (log_softmax(id_logits, 2) * id_target).sum().neg()
                 + (log_softmax(attr_logits, 2) * attr_target).sum().neg();
@@ -232,10 +231,10 @@ impl LearnedObjectMap {
         Ok((map, curve))
     }
 
-    /// The predicted states of `rows` of `data`.
-    fn predict_rows(&self, data: &MapData, rows: &[usize]) -> Vec<AbstractState> {
+    /// The predicted states of `samples`.
+    fn predict_all(&self, samples: &[Reading<'_>]) -> Vec<AbstractState> {
         let (id, attr) = self.net.forward(
-            batch(data, rows, &self.vocab, &self.dims, &self.device),
+            batch(samples, &self.vocab, &self.dims, &self.device),
             &self.dims,
         );
         let ids = argmaxes(&read(id), self.dims.identities, false);
@@ -266,7 +265,8 @@ impl LearnedObjectMap {
         let (mut id_right, mut attr_right, mut exact) = (0usize, 0usize, 0usize);
         let all: Vec<usize> = (0..data.samples.len()).collect();
         for rows in all.chunks(1024) {
-            for (&r, predicted) in rows.iter().zip(self.predict_rows(data, rows)) {
+            let predictions = self.predict_all(&readings(data, rows));
+            for (&r, predicted) in rows.iter().zip(predictions) {
                 let label = data.label(&data.samples[r]);
                 exact += usize::from(&predicted == label);
                 for (slot, truth) in label.items().iter().enumerate() {
@@ -315,15 +315,6 @@ impl MapPredictor for LearnedObjectMap {
         action: Option<usize>,
         after: &EncodedObs,
     ) -> AbstractState {
-        let data = MapData {
-            obs: vec![before.clone(), after.clone()],
-            labels: vec![AbstractState::default(); 2],
-            samples: vec![crate::map_learning::MapSample {
-                before: 0,
-                action,
-                after: 1,
-            }],
-        };
-        self.predict_rows(&data, &[0]).remove(0)
+        self.predict_all(&[(before, action, after)]).remove(0)
     }
 }
