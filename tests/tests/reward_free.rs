@@ -4,7 +4,8 @@
 //!   whether the low-level episode ended). It learns on the task's own observed environment
 //!   and on the same environment with its reward replaced by random noise, with the ending
 //!   penalty on from the first frame, and gets bit-identical learning: every update's
-//!   statistics and every attempt's outcome.
+//!   statistics and every attempt's outcome — on MiniHack-lite Levitate-Potion and on
+//!   crafting's 2 Steps.
 //! - A learning baseline on `agent.reward = "count"`: its training reads the count-based
 //!   exploration reward of the abstract transitions only. PPO trains on the Ab-MDP of
 //!   MiniHack-lite Freeze-Wand and on the same Ab-MDP with its reward replaced by noise, and
@@ -64,8 +65,16 @@ impl ObservedEnv for NoisyReward {
 
 #[test]
 fn behaviour_learning_is_bit_identical_when_the_reward_is_noise() {
+    // Both families with a policy input: MiniHack-lite (the config's task) and crafting.
+    for task in ["minihack/levitate-potion", "crafting/2-steps"] {
+        behaviour_learning_ignores_the_reward(task);
+    }
+}
+
+fn behaviour_learning_ignores_the_reward(task: &str) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/smoke-learned.toml");
     let sets = [
+        format!("task={task:?}"),
         "behaviours.frames=16384".to_owned(),
         "behaviours.ending_penalty=1.0".to_owned(),
         "behaviours.ending_penalty_from=0.0".to_owned(),
@@ -92,10 +101,13 @@ fn behaviour_learning_is_bit_identical_when_the_reward_is_noise() {
     let (attempts, successes) = plain.all.total();
     assert!(
         attempts > 100 && successes > 0,
-        "{attempts} attempts, {successes} successes"
+        "{task}: {attempts} attempts, {successes} successes"
     );
-    assert_eq!(plain.all, noisy.all, "the attempts' outcomes differ");
-    assert_eq!(plain.curve, noisy.curve, "the updates differ");
+    assert_eq!(
+        plain.all, noisy.all,
+        "{task}: the attempts' outcomes differ"
+    );
+    assert_eq!(plain.curve, noisy.curve, "{task}: the updates differ");
 }
 
 /// An Ab-MDP whose reward is uniform noise in [−1, 1].

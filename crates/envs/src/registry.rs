@@ -13,7 +13,10 @@ use mead_abstraction::{
 use thiserror::Error;
 
 use crate::EnvConfig;
-use crate::crafting::{CraftingTask, CraftingWorldTask, TaskFileError, make_world_abmdp};
+use crate::crafting::{
+    CraftingEnv, CraftingMap, CraftingObs, CraftingPolicyInput, CraftingTask, CraftingWorldTask,
+    NUM_ACTIONS, TaskFileError, make_world_abmdp,
+};
 use crate::minihack::behaviours::MiniHackBehaviours;
 use crate::minihack::glyphs::{self, AGENT};
 use crate::minihack::map::{MiniHackMap, attr};
@@ -58,7 +61,8 @@ pub enum BehaviourSource {
         policy: Arc<dyn BehaviourPolicy>,
         /// Take its most probable action (else sample one).
         greedy: bool,
-        /// The policy input's crop radius (MiniHack), as the policy was trained with.
+        /// The policy input's crop radius (MiniHack; crafting's input sees the whole map), as
+        /// the policy was trained with.
         radius: u32,
     },
 }
@@ -328,10 +332,13 @@ impl TaskSpec {
         if learned {
             let why = match self.env {
                 EnvKind::MiniHackLite(_) => return Ok(()),
-                EnvKind::MiniHackReal(_) => {
-                    "behaviours are learned on the MiniHack-lite tasks (minihack/...) only"
+                EnvKind::Crafting(_) if behaviour_items == 1 => return Ok(()),
+                EnvKind::Crafting(_) => {
+                    "learned behaviours change one item (the policy's behaviour input is one item and its new attribute)"
                 }
-                EnvKind::Crafting(_) => "the crafting game has no policy input for them yet",
+                EnvKind::MiniHackReal(_) => {
+                    "behaviours are learned on the MiniHack-lite (minihack/...) and crafting tasks only"
+                }
             };
             return Err(RegistryError::LearnedBehaviours {
                 id,
@@ -353,9 +360,23 @@ impl TaskSpec {
         let task = match &self.env {
             EnvKind::Crafting(world) => {
                 let abstraction = world.abstraction(options.behaviour_items);
-                let abmdp =
-                    make_world_abmdp(world.world.clone(), world.config, &abstraction, seed, k)?;
-                return Ok(Box::new(abmdp));
+                let BehaviourSource::Learned { policy, greedy, .. } = &options.behaviours else {
+                    let abmdp =
+                        make_world_abmdp(world.world.clone(), world.config, &abstraction, seed, k)?;
+                    return Ok(Box::new(abmdp));
+                };
+                let input = Arc::new(CraftingPolicyInput::new(&world.world, &abstraction));
+                let map = CraftingMap::new(Arc::clone(&world.world), &abstraction);
+                let behaviours = LearnedBehaviours::new::<CraftingObs>(
+                    Arc::clone(policy),
+                    input,
+                    NUM_ACTIONS,
+                    map.attributes().len(),
+                    *greedy,
+                    seed,
+                )?;
+                let env = CraftingEnv::new(Arc::clone(&world.world), world.config);
+                return Ok(Box::new(AbMdp::new(env, map, behaviours, k)?));
             }
             EnvKind::MiniHackLite(task) | EnvKind::MiniHackReal(task) => *task,
         };
@@ -447,9 +468,18 @@ impl TaskSpec {
     }
 
     /// The task's low-level environment seen through its object map, with its family's
-    /// policy input (crop radius `radius`): what behaviours are learned in.
+    /// policy input (MiniHack's with crop radius `radius`; the crafting map is seen whole):
+    /// what behaviours are learned in.
     pub fn observed(&self, radius: u32) -> Result<Box<dyn ObservedEnv>, RegistryError> {
         self.check(1, true)?;
+        if let EnvKind::Crafting(world) = &self.env {
+            let abstraction = world.abstraction(1);
+            return Ok(Box::new(Observed::new(
+                CraftingEnv::new(Arc::clone(&world.world), world.config),
+                CraftingMap::new(Arc::clone(&world.world), &abstraction),
+                Arc::new(CraftingPolicyInput::new(&world.world, &abstraction)),
+            )));
+        }
         let task = self.minihack_task().expect("checked: a MiniHack-lite task");
         Ok(Box::new(Observed::new(
             LiteEnv::new(task),
@@ -514,12 +544,16 @@ mod tests {
             err.contains("1 or 2 items") && err.contains("not 3"),
             "{err}"
         );
+        assert!(lookup("crafting/2-steps").unwrap().check(1, true).is_ok());
         let err = lookup("crafting/2-steps")
             .unwrap()
-            .check(1, true)
+            .check(2, true)
             .unwrap_err()
             .to_string();
-        assert!(err.contains("no learned behaviours"), "{err}");
+        assert!(
+            err.contains("no learned behaviours") && err.contains("one item"),
+            "{err}"
+        );
         assert!(
             lookup("minihack/freeze-wand")
                 .unwrap()

@@ -1,5 +1,6 @@
-//! Success of a MiniHack task's behaviours, scripted or learned, per (attribute → new
-//! attribute, item kind), under uniformly random proposals of the candidates.
+//! Success of a task's behaviours, scripted or learned, per (attribute → new attribute, item
+//! kind), under uniformly random proposals of the candidates. The task is a MiniHack-lite
+//! slug (`levitate-potion`) or any task id with learned behaviours (`crafting/2-steps`).
 //!
 //! `cargo run --release -p mead-experiments --example behaviour_success -- <task> <scripted | policy-dir> [greedy|sample] [episodes]`
 //! e.g. `... -- levitate-potion runs/levitate-potion-learned/0/behaviour_policy sample 300`
@@ -11,7 +12,7 @@ use mead_envs::minihack::Task;
 
 mod lite_behaviours;
 
-use lite_behaviours::{LiteAbMdp, lite_abmdp};
+use lite_behaviours::{LiteAbMdp, task_abmdp};
 
 type Table = BTreeMap<(String, String, String), (u32, u32)>;
 
@@ -19,11 +20,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage =
         "usage: behaviour_success <task> <scripted | policy-dir> [greedy|sample] [episodes]";
-    let task = args.first().and_then(|t| Task::from_name(t)).ok_or(usage)?;
+    let task = args.first().ok_or(usage)?;
+    let id = match Task::from_name(task) {
+        Some(t) => format!("minihack/{}", t.slug()),
+        None => task.clone(),
+    };
     let source = args.get(1).ok_or(usage)?;
     let greedy = args.get(2).is_none_or(|m| m == "greedy");
     let episodes: u64 = args.get(3).map_or(Ok(300), |e| e.parse())?;
-    let table = tally(lite_abmdp(task, source, greedy)?, episodes);
+    let table = tally(task_abmdp(&id, source, greedy)?, episodes);
     println!("attribute -> new attribute, item: success (attempts)");
     for ((from, to, item), (n, s)) in &table {
         if *s > 0 {
@@ -41,7 +46,7 @@ fn tally(mut abmdp: LiteAbMdp, episodes: u64) -> Table {
     let mut table = Table::new();
     let names = abmdp.attributes().to_vec();
     for episode in 0..episodes {
-        abmdp.reset(episode).expect("the lite port resets");
+        abmdp.reset(episode).expect("the task resets");
         while !abmdp.is_done() {
             let candidates = abmdp.candidates();
             let b = candidates[below(&mut rng, candidates.len() as u32) as usize];

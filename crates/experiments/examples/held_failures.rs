@@ -12,7 +12,7 @@ use mead_envs::minihack::Task;
 
 mod lite_behaviours;
 
-use lite_behaviours::{LiteAbMdp, lite_abmdp};
+use lite_behaviours::{LiteAbMdp, task_abmdp};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -21,7 +21,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let source = args.get(1).ok_or(usage)?;
     let object = args.get(2).ok_or(usage)?;
     let episodes: u64 = args.get(3).map_or(Ok(400), |e| e.parse())?;
-    let counts = tally(lite_abmdp(task, source, false)?, object, episodes)?;
+    let counts = tally(
+        task_abmdp(&format!("minihack/{}", task.slug()), source, false)?,
+        object,
+        episodes,
+    )?;
     println!(
         "episodes that held the {object}: {} of {episodes}",
         counts.held_episodes

@@ -62,7 +62,7 @@ pub fn learned_behaviours(
         .collect::<Result<Vec<_>, _>>()?;
     let names: Vec<&'static str> = envs[0].attributes().to_vec();
     let started = Instant::now();
-    let k = config.agents.agent.k;
+    let k = b.k.unwrap_or(config.agents.agent.k);
     let learned = learn_behaviours(b, envs, &spec.goal, k, learn_seed, |row| {
         let stats = &row.stats;
         if progress && stats.update % 50 == 0 {
@@ -171,7 +171,8 @@ mod tests {
         let root = std::env::temp_dir().join(format!("mead-behaviours-{}", std::process::id()));
         let spec = lookup("minihack/freeze-wand").unwrap();
         let config = ExperimentConfig::default().behaviours;
-        let obs_dim = spec.observed(config.radius).unwrap().input_dim();
+        let config_radius = config.radius;
+        let obs_dim = spec.observed(config_radius).unwrap().input_dim();
         let actions = spec.minihack_task().unwrap().actions().len();
         let policy = root.join("policy");
         Ppo::new(config.ppo.clone(), obs_dim, actions, 1)
@@ -184,7 +185,7 @@ mod tests {
             .save(&narrow)
             .unwrap();
         let base = "name = \"lb\"\ntask = \"minihack/freeze-wand\"\nseeds = [0]\n";
-        let run = |dir: &std::path::Path, name: &str| {
+        let run_on = |task: &str, dir: &std::path::Path, name: &str| {
             let sets: Vec<String> = [
                 "behaviours.kind=\"learned\"".to_owned(),
                 format!("behaviours.path=\"{}\"", dir.display()),
@@ -195,8 +196,10 @@ mod tests {
                 "model.max_steps=20".into(),
             ]
             .into();
-            let config =
-                ExperimentConfig::from_str_with(&base.replace("lb", name), "lb.toml", &sets)?;
+            let text = base
+                .replace("lb", name)
+                .replace("minihack/freeze-wand", task);
+            let config = ExperimentConfig::from_str_with(&text, "lb.toml", &sets)?;
             let opts = RunOptions {
                 progress: false,
                 existing: Existing::Refuse,
@@ -204,6 +207,7 @@ mod tests {
             };
             run_seed(&config, 0, &opts)
         };
+        let run = |dir: &std::path::Path, name: &str| run_on("minihack/freeze-wand", dir, name);
         run("policy".as_ref(), "relative").unwrap_err();
         run(&policy, "loads").unwrap();
         let folder = root.join("runs/loads/0");
@@ -217,6 +221,44 @@ mod tests {
             err.contains(&format!("{}", obs_dim - 1)) && err.contains(&obs_dim.to_string()),
             "{err}"
         );
+        // A MiniHack policy does not fit a crafting task's input: refused, naming both sizes.
+        let crafting = lookup("crafting/2-steps").unwrap();
+        let crafting_dim = crafting.observed(config_radius).unwrap().input_dim();
+        let err = run_on("crafting/2-steps", &policy, "crafting")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains(&obs_dim.to_string()) && err.contains(&crafting_dim.to_string()),
+            "{err}"
+        );
+        // A crafting task trains its own policy on its own input, and MEAD runs on it.
+        let sets: Vec<String> = [
+            "behaviours.kind=\"learned\"",
+            "behaviours.frames=2048",
+            "behaviours.num_envs=2",
+            "behaviours.ppo.n_steps=64",
+            "behaviours.ppo.n_minibatches=2",
+            "behaviours.ppo.hidden_sizes=[16]",
+            "agent.total_frames=500",
+            "agent.frames_per_round=500",
+            "agent.eval_episodes=2",
+            "model.min_steps=20",
+            "model.max_steps=20",
+        ]
+        .map(str::to_owned)
+        .into();
+        let text = "name = \"trained\"\ntask = \"crafting/2-steps\"\nseeds = [0]\n";
+        let config = ExperimentConfig::from_str_with(text, "c.toml", &sets).unwrap();
+        let opts = RunOptions {
+            progress: false,
+            existing: Existing::Refuse,
+            ..RunOptions::new(root.join("runs"))
+        };
+        run_seed(&config, 0, &opts).unwrap();
+        let folder = root.join("runs/trained/0");
+        assert!(folder.join(super::BEHAVIOUR_CURVE_FILE).is_file());
+        let policy = Ppo::load(folder.join(super::BEHAVIOUR_POLICY_DIR), 0).unwrap();
+        assert_eq!(policy.obs_dim(), crafting_dim);
         std::fs::write(narrow.join(PPO_FILE), "{").unwrap();
         let err = run(&narrow, "corrupt").unwrap_err().to_string();
         assert!(err.contains(PPO_FILE), "{err}");

@@ -544,7 +544,16 @@ mod tests {
     fn learned_behaviours_are_refused_where_they_are_not_built() {
         assert!(load(MINIMAL, &["behaviours.kind=learned"]).is_ok());
         let crafting = "name = \"c\"\ntask = \"crafting/2-steps\"\nseeds = [0]\n";
-        let err = load(crafting, &["behaviours.kind=learned"])
+        assert!(load(crafting, &["behaviours.kind=learned"]).is_ok());
+        let err = load(
+            crafting,
+            &["behaviours.kind=learned", "env.behaviour_items=2"],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("`behaviours.kind`"), "{err}");
+        let real = "name = \"r\"\ntask = \"minihack-real/freeze-wand\"\nseeds = [0]\n";
+        let err = load(real, &["behaviours.kind=learned"])
             .unwrap_err()
             .to_string();
         assert!(err.contains("`behaviours.kind`"), "{err}");

@@ -111,6 +111,22 @@ impl RunFolder {
         Ok(Found::Partial(lines))
     }
 
+    /// Whether the run in `dir` was started with the resolved config `config`, whichever seeds
+    /// each names (a seed's folder is run with that seed alone). A missing or unreadable
+    /// config file is another config.
+    pub fn holds_config(dir: &Path, config: &str) -> bool {
+        let without_seeds = |text: &str| {
+            let mut table: toml::Table = text.parse().ok()?;
+            table.remove("seeds");
+            Some(table)
+        };
+        let on_disk = fs::read_to_string(dir.join(CONFIG_FILE)).unwrap_or_default();
+        match (without_seeds(&on_disk), without_seeds(config)) {
+            (Some(a), Some(b)) => a == b,
+            _ => false,
+        }
+    }
+
     /// Opens `dir` for a run with the resolved config `config`, following `existing` when the
     /// folder has a run already. Refuses a folder whose config differs unless restarting.
     ///
@@ -285,6 +301,23 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("mead-folder-{name}-{}", std::process::id()));
         let _ = fs::remove_dir_all(&dir);
         dir
+    }
+
+    #[test]
+    fn a_folder_holds_its_config_whichever_seeds_each_names() {
+        let dir = temp("holds");
+        let config = "name = \"x\"\nseeds = [0, 1, 2]\n\n[agent]\nk = 8\n";
+        assert!(!RunFolder::holds_config(&dir, config), "no folder yet");
+        fs::create_dir_all(&dir).unwrap();
+        fs::write(dir.join(CONFIG_FILE), config.replace("[0, 1, 2]", "[1]")).unwrap();
+        assert!(RunFolder::holds_config(&dir, config));
+        assert!(!RunFolder::holds_config(
+            &dir,
+            &config.replace("k = 8", "k = 16")
+        ));
+        fs::write(dir.join(CONFIG_FILE), "not toml [").unwrap();
+        assert!(!RunFolder::holds_config(&dir, config));
+        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -53,6 +53,11 @@ pub struct BehavioursConfig {
     pub ending_penalty_from: f64,
     /// Radius of the policy input's crop around the hero (MiniHack; 7 sees the whole room).
     pub radius: u32,
+    /// An attempt's unchanged-steps limit during behaviour learning (ours); absent, the
+    /// agent's k. A longer one lets the policy learn steps that change no item (crafting's
+    /// door) on the way to a change; MEAD still acts with its own k.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k: Option<u32>,
     /// MEAD's behaviours take the policy's most probable action (true) or sample it (false).
     pub greedy: bool,
     /// The learner (an MLP over the policy input; ReLU, two layers of 128, γ = 1).
@@ -72,6 +77,7 @@ impl Default for BehavioursConfig {
             ending_penalty: 1.0,
             ending_penalty_from: 0.0,
             radius: 7,
+            k: None,
             greedy: false,
             ppo: PpoConfig {
                 learning_rate: 5e-4,
@@ -103,6 +109,9 @@ impl BehavioursConfig {
         check_number("ending_penalty", self.ending_penalty, 0.0, 1e6)?;
         check_probability("ending_penalty_from", self.ending_penalty_from)?;
         check_count("radius", u64::from(self.radius), 0, 20)?;
+        if let Some(k) = self.k {
+            check_count("k", u64::from(k), 1, 10_000)?;
+        }
         if self.kind == BehaviourKind::Scripted && self.path.is_some() {
             return Err(ConfigError::new(
                 "path",
@@ -127,6 +136,7 @@ mod tests {
         let d = BehavioursConfig::default;
         for (config, key) in [
             (BehavioursConfig { frames: 0, ..d() }, "frames"),
+            (BehavioursConfig { k: Some(0), ..d() }, "k"),
             (
                 BehavioursConfig {
                     possible_rate: 0.0,

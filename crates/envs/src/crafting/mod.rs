@@ -121,6 +121,7 @@ mod env;
 pub mod game;
 pub mod map;
 pub mod obs;
+mod policy_input;
 pub mod recipes;
 pub mod rollout;
 mod spawn;
@@ -135,6 +136,7 @@ pub use env::{
 pub use game::{Action, Cell, CraftingObs, Gate, Object, ObjectKind, Pos, Wall};
 pub use map::{AbstractionConfig, AttributeKind, CraftingMap, ItemSetKind, attr, item_set};
 pub use obs::{HashedWords, ObsEncoder, SymbolicEncoder, WordEmbedding};
+pub use policy_input::CraftingPolicyInput;
 pub use recipes::{NameId, NameKind, RecipeBook, RecipeError, Rule, Verb};
 pub use spawn::{Scenario, ScenarioError};
 pub use task::{CraftingAbMdp, CraftingTask, make_abmdp, make_world_abmdp, world_goal};

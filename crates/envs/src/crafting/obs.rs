@@ -443,26 +443,43 @@ impl SymbolicEncoder {
         let v = self.vocab.len();
         let (grid, rest) = out.split_at_mut(CELLS * c);
         let (inventory, goal) = rest.split_at_mut(v + 1);
-        for (i, (cell, chunk)) in obs.cells().iter().zip(grid.chunks_exact_mut(c)).enumerate() {
-            let p = Pos::from_index(i);
-            chunk[0] = f32::from(u8::from(p == obs.agent()));
-            chunk[1] = f32::from(u8::from(cell.block));
-            if cell.door {
-                chunk[if obs.door_open() { 3 } else { 2 }] = 1.0;
+        for (i, chunk) in grid.chunks_exact_mut(c).enumerate() {
+            self.encode_cell(obs, Pos::from_index(i), chunk);
+        }
+        self.encode_inventory_and_goal(obs, inventory, goal);
+    }
+
+    /// Writes one cell's channels (`channels()` long, zeroed by the caller): the fixed ones
+    /// and the cell's name.
+    pub(crate) fn encode_cell(&self, obs: &CraftingObs, p: Pos, chunk: &mut [f32]) {
+        let cell = obs.cell(p);
+        chunk[0] = f32::from(u8::from(p == obs.agent()));
+        chunk[1] = f32::from(u8::from(cell.block));
+        if cell.door {
+            chunk[if obs.door_open() { 3 } else { 2 }] = 1.0;
+        }
+        if cell.switch && obs.gate() == Gate::Switch {
+            chunk[if obs.switch_state() == 1 { 5 } else { 4 }] = 1.0;
+        }
+        chunk[7] = f32::from(u8::from(cell.corner));
+        if let Some(o) = cell.object {
+            if o.kind == ObjectKind::Key {
+                chunk[6] = 1.0;
             }
-            if cell.switch && obs.gate() == Gate::Switch {
-                chunk[if obs.switch_state() == 1 { 5 } else { 4 }] = 1.0;
-            }
-            chunk[7] = f32::from(u8::from(cell.corner));
-            if let Some(o) = cell.object {
-                if o.kind == ObjectKind::Key {
-                    chunk[6] = 1.0;
-                }
-                if let Some(s) = self.slot_of(o.name) {
-                    chunk[SYMBOLIC_FIXED.len() + s] = 1.0;
-                }
+            if let Some(s) = self.slot_of(o.name) {
+                chunk[SYMBOLIC_FIXED.len() + s] = 1.0;
             }
         }
+    }
+
+    /// Writes the inventory (V + 1 long) and the goal (V long), both zeroed by the caller.
+    pub(crate) fn encode_inventory_and_goal(
+        &self,
+        obs: &CraftingObs,
+        inventory: &mut [f32],
+        goal: &mut [f32],
+    ) {
+        let v = self.vocab.len();
         for (name, count) in obs.inventory() {
             if let Some(s) = self.slot_of(name) {
                 inventory[s] = count.min(5) as f32 / 5.0;

@@ -1,24 +1,25 @@
-//! What the behaviour examples share: a MiniHack-lite task's Ab-MDP on its scripted
-//! behaviours or on a trained behaviour policy, through the task builder.
+//! What the behaviour examples share: a task's Ab-MDP on its scripted behaviours or on a
+//! trained behaviour policy, through the task builder.
 
 use std::sync::Arc;
 
 use mead_abstraction::AbstractEnv;
-use mead_envs::minihack::{MiniHackPolicyInput, Task};
+use mead_envs::minihack::MiniHackPolicyInput;
 use mead_envs::{BehaviourSource, TaskOptions};
 use mead_low_level::Ppo;
 
-/// The Ab-MDP of a MiniHack-lite task on behaviours chosen at run time.
+/// The Ab-MDP of a task on behaviours chosen at run time.
 pub type LiteAbMdp = Box<dyn AbstractEnv>;
 
-/// `task`'s Ab-MDP (k = 8) on its scripted behaviours when `source` is "scripted", else on the
-/// policy saved in the directory `source`, acting greedily or by sampling (`greedy`).
-pub fn lite_abmdp(
-    task: Task,
+/// A task's Ab-MDP (k = 8) on its scripted behaviours when `source` is "scripted", else on
+/// the policy saved in the directory `source`, acting greedily or by sampling (`greedy`): any
+/// registered task id with learned behaviours (`minihack/levitate-potion`, `crafting/2-steps`).
+pub fn task_abmdp(
+    id: &str,
     source: &str,
     greedy: bool,
 ) -> Result<LiteAbMdp, Box<dyn std::error::Error>> {
-    let spec = mead_envs::lookup(&format!("minihack/{}", task.slug()))?;
+    let spec = mead_envs::lookup(id)?;
     let behaviours = if source == "scripted" {
         BehaviourSource::Scripted
     } else {
