@@ -140,7 +140,7 @@ fn check_folders(config: &ExperimentConfig, o: &Options) -> Result<()> {
         let dir = o.out.join(&config.name).join(seed.to_string());
         match (RunFolder::inspect(&dir)?, o.existing) {
             (Found::Fresh, _) | (_, Existing::Restart) => {}
-            (Found::Done, _) if !RunFolder::holds_config(&dir, &config.to_toml()) => bail!(
+            (Found::Done, _) if !RunFolder::holds_config(&dir, config) => bail!(
                 "{} holds a finished run of another config; name the new run differently, or pass --restart to replace it",
                 dir.display()
             ),

@@ -202,13 +202,10 @@ fn check_folder(config: &ExperimentConfig, out: &Path, cell: &Cell, seed: u64) -
     // The seed's own process writes the config with its seed alone.
     let mut own = config.clone();
     own.seeds = vec![seed];
-    let path = dir.join(CONFIG_FILE);
-    let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
     let same = if found == Found::Done {
-        ExperimentConfig::from_str_with(&on_disk, &path.display().to_string(), &[])
-            .is_ok_and(|saved| saved == own)
+        RunFolder::holds_config(&dir, &own)
     } else {
-        on_disk == own.to_toml()
+        std::fs::read_to_string(dir.join(CONFIG_FILE)).unwrap_or_default() == own.to_toml()
     };
     if !same {
         bail!(

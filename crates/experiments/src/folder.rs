@@ -111,20 +111,21 @@ impl RunFolder {
         Ok(Found::Partial(lines))
     }
 
-    /// Whether the run in `dir` was started with the resolved config `config`, whichever seeds
-    /// each names (a seed's folder is run with that seed alone). A missing or unreadable
-    /// config file is another config.
-    pub fn holds_config(dir: &Path, config: &str) -> bool {
-        let without_seeds = |text: &str| {
-            let mut table: toml::Table = text.parse().ok()?;
-            table.remove("seeds");
-            Some(table)
+    /// Whether the run in `dir` was started with `config`, whichever seeds each names (a
+    /// seed's folder is run with that seed alone). The saved file is read as a config, so
+    /// keys added since with their defaults do not count as a difference; a missing or
+    /// unreadable file is another config.
+    pub fn holds_config(dir: &Path, config: &crate::ExperimentConfig) -> bool {
+        let path = dir.join(CONFIG_FILE);
+        let Ok(text) = fs::read_to_string(&path) else {
+            return false;
         };
-        let on_disk = fs::read_to_string(dir.join(CONFIG_FILE)).unwrap_or_default();
-        match (without_seeds(&on_disk), without_seeds(config)) {
-            (Some(a), Some(b)) => a == b,
-            _ => false,
-        }
+        crate::ExperimentConfig::from_str_with(&text, &path.display().to_string(), &[]).is_ok_and(
+            |mut saved| {
+                saved.seeds.clone_from(&config.seeds);
+                saved == *config
+            },
+        )
     }
 
     /// Opens `dir` for a run with the resolved config `config`, following `existing` when the
@@ -306,17 +307,19 @@ mod tests {
     #[test]
     fn a_folder_holds_its_config_whichever_seeds_each_names() {
         let dir = temp("holds");
-        let config = "name = \"x\"\nseeds = [0, 1, 2]\n\n[agent]\nk = 8\n";
-        assert!(!RunFolder::holds_config(&dir, config), "no folder yet");
+        let text = "name = \"x\"\ntask = \"minihack/freeze-wand\"\nseeds = [0, 1, 2]\n";
+        let config = crate::ExperimentConfig::from_str_with(text, "x.toml", &[]).unwrap();
+        assert!(!RunFolder::holds_config(&dir, &config), "no folder yet");
         fs::create_dir_all(&dir).unwrap();
-        fs::write(dir.join(CONFIG_FILE), config.replace("[0, 1, 2]", "[1]")).unwrap();
-        assert!(RunFolder::holds_config(&dir, config));
-        assert!(!RunFolder::holds_config(
-            &dir,
-            &config.replace("k = 8", "k = 16")
-        ));
+        let mut one = config.clone();
+        one.seeds = vec![1];
+        fs::write(dir.join(CONFIG_FILE), one.to_toml()).unwrap();
+        assert!(RunFolder::holds_config(&dir, &config));
+        let other =
+            crate::ExperimentConfig::from_str_with(text, "x.toml", &["agent.k=16".into()]).unwrap();
+        assert!(!RunFolder::holds_config(&dir, &other));
         fs::write(dir.join(CONFIG_FILE), "not toml [").unwrap();
-        assert!(!RunFolder::holds_config(&dir, config));
+        assert!(!RunFolder::holds_config(&dir, &config));
         fs::remove_dir_all(&dir).unwrap();
     }
 
