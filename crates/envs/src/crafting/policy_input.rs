@@ -123,7 +123,6 @@ impl PolicyInput<CraftingObs> for CraftingPolicyInput {
 
 #[cfg(test)]
 mod tests {
-
     use mead_abstraction::{Env, ObjectMap};
 
     use super::*;
