@@ -360,23 +360,27 @@ impl TaskSpec {
         let task = match &self.env {
             EnvKind::Crafting(world) => {
                 let abstraction = world.abstraction(options.behaviour_items);
-                let BehaviourSource::Learned { policy, greedy, .. } = &options.behaviours else {
-                    let abmdp =
-                        make_world_abmdp(world.world.clone(), world.config, &abstraction, seed, k)?;
-                    return Ok(Box::new(abmdp));
-                };
-                let input = Arc::new(CraftingPolicyInput::new(&world.world, &abstraction));
-                let map = CraftingMap::new(Arc::clone(&world.world), &abstraction);
-                let behaviours = LearnedBehaviours::new::<CraftingObs>(
-                    Arc::clone(policy),
-                    input,
-                    NUM_ACTIONS,
-                    map.attributes().len(),
-                    *greedy,
-                    seed,
-                )?;
-                let env = CraftingEnv::new(Arc::clone(&world.world), world.config);
-                return Ok(Box::new(AbMdp::new(env, map, behaviours, k)?));
+                return Ok(match &options.behaviours {
+                    BehaviourSource::Scripted => Box::new(make_world_abmdp(
+                        world.world.clone(),
+                        world.config,
+                        &abstraction,
+                        seed,
+                        k,
+                    )?),
+                    BehaviourSource::Learned { policy, greedy, .. } => {
+                        let (env, map, input) = crafting_observed(world, &abstraction);
+                        let behaviours = LearnedBehaviours::new::<CraftingObs>(
+                            Arc::clone(policy),
+                            Arc::new(input),
+                            NUM_ACTIONS,
+                            map.attributes().len(),
+                            *greedy,
+                            seed,
+                        )?;
+                        Box::new(AbMdp::new(env, map, behaviours, k)?)
+                    }
+                });
             }
             EnvKind::MiniHackLite(task) | EnvKind::MiniHackReal(task) => *task,
         };
@@ -473,12 +477,8 @@ impl TaskSpec {
     pub fn observed(&self, radius: u32) -> Result<Box<dyn ObservedEnv>, RegistryError> {
         self.check(1, true)?;
         if let EnvKind::Crafting(world) = &self.env {
-            let abstraction = world.abstraction(1);
-            return Ok(Box::new(Observed::new(
-                CraftingEnv::new(Arc::clone(&world.world), world.config),
-                CraftingMap::new(Arc::clone(&world.world), &abstraction),
-                Arc::new(CraftingPolicyInput::new(&world.world, &abstraction)),
-            )));
+            let (env, map, input) = crafting_observed(world, &world.abstraction(1));
+            return Ok(Box::new(Observed::new(env, map, Arc::new(input))));
         }
         let task = self.minihack_task().expect("checked: a MiniHack-lite task");
         Ok(Box::new(Observed::new(
@@ -487,6 +487,19 @@ impl TaskSpec {
             Arc::new(MiniHackPolicyInput::with_radius(task, radius as i32)),
         )))
     }
+}
+
+/// A crafting world's game, object map and policy input with `abstraction`'s item set: what
+/// learned behaviours act in and learn in.
+fn crafting_observed(
+    world: &CraftingWorldTask,
+    abstraction: &crate::crafting::AbstractionConfig,
+) -> (CraftingEnv, CraftingMap, CraftingPolicyInput) {
+    (
+        CraftingEnv::new(Arc::clone(&world.world), world.config),
+        CraftingMap::new(Arc::clone(&world.world), abstraction),
+        CraftingPolicyInput::new(&world.world, abstraction),
+    )
 }
 
 #[cfg(test)]

@@ -171,8 +171,7 @@ mod tests {
         let root = std::env::temp_dir().join(format!("mead-behaviours-{}", std::process::id()));
         let spec = lookup("minihack/freeze-wand").unwrap();
         let config = ExperimentConfig::default().behaviours;
-        let config_radius = config.radius;
-        let obs_dim = spec.observed(config_radius).unwrap().input_dim();
+        let obs_dim = spec.observed(config.radius).unwrap().input_dim();
         let actions = spec.minihack_task().unwrap().actions().len();
         let policy = root.join("policy");
         Ppo::new(config.ppo.clone(), obs_dim, actions, 1)
@@ -184,28 +183,34 @@ mod tests {
             .unwrap()
             .save(&narrow)
             .unwrap();
-        let base = "name = \"lb\"\ntask = \"minihack/freeze-wand\"\nseeds = [0]\n";
-        let run_on = |task: &str, dir: &std::path::Path, name: &str| {
-            let sets: Vec<String> = [
-                "behaviours.kind=\"learned\"".to_owned(),
-                format!("behaviours.path=\"{}\"", dir.display()),
-                "agent.total_frames=500".into(),
-                "agent.frames_per_round=500".into(),
-                "agent.eval_episodes=2".into(),
-                "model.min_steps=20".into(),
-                "model.max_steps=20".into(),
+        // A tiny MEAD run named `name` on `task` on learned behaviours, with `sets` besides.
+        let run_with = |task: &str, name: &str, sets: &[String]| {
+            let mut all: Vec<String> = [
+                "behaviours.kind=\"learned\"",
+                "agent.total_frames=500",
+                "agent.frames_per_round=500",
+                "agent.eval_episodes=2",
+                "model.min_steps=20",
+                "model.max_steps=20",
             ]
+            .map(str::to_owned)
             .into();
-            let text = base
-                .replace("lb", name)
-                .replace("minihack/freeze-wand", task);
-            let config = ExperimentConfig::from_str_with(&text, "lb.toml", &sets)?;
+            all.extend_from_slice(sets);
+            let text = format!("name = \"{name}\"\ntask = \"{task}\"\nseeds = [0]\n");
+            let config = ExperimentConfig::from_str_with(&text, "lb.toml", &all)?;
             let opts = RunOptions {
                 progress: false,
                 existing: Existing::Refuse,
                 ..RunOptions::new(root.join("runs"))
             };
             run_seed(&config, 0, &opts)
+        };
+        let run_on = |task: &str, dir: &std::path::Path, name: &str| {
+            run_with(
+                task,
+                name,
+                &[format!("behaviours.path=\"{}\"", dir.display())],
+            )
         };
         let run = |dir: &std::path::Path, name: &str| run_on("minihack/freeze-wand", dir, name);
         run("policy".as_ref(), "relative").unwrap_err();
@@ -223,7 +228,7 @@ mod tests {
         );
         // A MiniHack policy does not fit a crafting task's input: refused, naming both sizes.
         let crafting = lookup("crafting/2-steps").unwrap();
-        let crafting_dim = crafting.observed(config_radius).unwrap().input_dim();
+        let crafting_dim = crafting.observed(config.radius).unwrap().input_dim();
         let err = run_on("crafting/2-steps", &policy, "crafting")
             .unwrap_err()
             .to_string();
@@ -232,29 +237,15 @@ mod tests {
             "{err}"
         );
         // A crafting task trains its own policy on its own input, and MEAD runs on it.
-        let sets: Vec<String> = [
-            "behaviours.kind=\"learned\"",
+        let tiny = [
             "behaviours.frames=2048",
             "behaviours.num_envs=2",
             "behaviours.ppo.n_steps=64",
             "behaviours.ppo.n_minibatches=2",
             "behaviours.ppo.hidden_sizes=[16]",
-            "agent.total_frames=500",
-            "agent.frames_per_round=500",
-            "agent.eval_episodes=2",
-            "model.min_steps=20",
-            "model.max_steps=20",
         ]
-        .map(str::to_owned)
-        .into();
-        let text = "name = \"trained\"\ntask = \"crafting/2-steps\"\nseeds = [0]\n";
-        let config = ExperimentConfig::from_str_with(text, "c.toml", &sets).unwrap();
-        let opts = RunOptions {
-            progress: false,
-            existing: Existing::Refuse,
-            ..RunOptions::new(root.join("runs"))
-        };
-        run_seed(&config, 0, &opts).unwrap();
+        .map(str::to_owned);
+        run_with("crafting/2-steps", "trained", &tiny).unwrap();
         let folder = root.join("runs/trained/0");
         assert!(folder.join(super::BEHAVIOUR_CURVE_FILE).is_file());
         let policy = Ppo::load(folder.join(super::BEHAVIOUR_POLICY_DIR), 0).unwrap();

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use mead_abstraction::{Behaviour, PolicyInput};
 
-use super::game::{CELLS, CraftingObs, Pos, SIZE};
+use super::game::{CraftingObs, Pos, SIZE};
 use super::map::{AbstractionConfig, item_set, name_of};
 use super::obs::SymbolicEncoder;
 use super::recipes::NameId;
@@ -88,25 +88,30 @@ impl PolicyInput<CraftingObs> for CraftingPolicyInput {
         let (item, rest) = rest.split_at_mut(v);
         let (from, to) = rest.split_at_mut(self.attributes);
         let name = name_of(behaviour.item.identity);
-        let holds = |p: Pos| obs.cell(p).object.is_some_and(|o| Some(o.name) == name);
-        // 1. The window, and 2. the offset to the item's first cell.
+        // 1. The window, and 2. the offset to the item's first cell: the window runs over
+        // x, then y, so its first such cell is the first in `[x][y]` order.
         let agent = obs.agent();
         let reach = SIZE as i32 - 1;
+        let on_map = |v: i32| (0..SIZE as i32).contains(&v);
+        let mut first = None;
         for (w, chunk) in window.chunks_exact_mut(c).enumerate() {
             let dx = (w / OFFSETS) as i32 - reach;
             let dy = (w % OFFSETS) as i32 - reach;
             let (x, y) = (i32::from(agent.x) + dx, i32::from(agent.y) + dy);
-            let p = Pos::new(x.clamp(0, 255) as u8, y.clamp(0, 255) as u8);
-            if x < 0 || y < 0 || !p.on_map() {
+            if !on_map(x) || !on_map(y) {
                 chunk[0] = 1.0;
                 continue;
             }
+            let p = Pos::new(x as u8, y as u8);
             self.symbolic.encode_cell(obs, p, &mut chunk[1..c - 1]);
-            chunk[c - 1] = f32::from(u8::from(holds(p)));
+            if obs.cell(p).object.is_some_and(|o| Some(o.name) == name) {
+                chunk[c - 1] = 1.0;
+                first.get_or_insert((dx, dy));
+            }
         }
-        if let Some(p) = (0..CELLS).map(Pos::from_index).find(|&p| holds(p)) {
-            offsets[(i32::from(p.x) - i32::from(agent.x) + reach) as usize] = 1.0;
-            offsets[OFFSETS + (i32::from(p.y) - i32::from(agent.y) + reach) as usize] = 1.0;
+        if let Some((dx, dy)) = first {
+            offsets[(dx + reach) as usize] = 1.0;
+            offsets[OFFSETS + (dy + reach) as usize] = 1.0;
         }
         // 3. The inventory and the goal.
         self.symbolic
@@ -126,6 +131,7 @@ mod tests {
     use mead_abstraction::{Env, ObjectMap};
 
     use super::*;
+    use crate::crafting::game::CELLS;
     use crate::crafting::{CraftingEnv, CraftingMap, CraftingTask, attr};
 
     #[test]
