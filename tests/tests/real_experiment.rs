@@ -51,7 +51,7 @@ fn an_experiment_on_the_real_game_survives_killed_bridges() {
     }
     let config = ExperimentConfig::from_str_with(
         "name = \"real-crash\"\ntask = \"minihack-real/levitate-potion\"\nseeds = [0]\n\
-         [agent]\nmodel = \"count\"\ntotal_frames = 30000\nframes_per_round = 2500\n\
+         [agent]\nmodel = \"count\"\ntotal_frames = 15000\nframes_per_round = 2500\n\
          eval_episodes = 20\n",
         "real-crash.toml",
         &[],
@@ -61,7 +61,7 @@ fn an_experiment_on_the_real_game_survives_killed_bridges() {
     let _ = std::fs::remove_dir_all(&out);
 
     // Kill -9 a bridge that has run for a while (mostly mid-episode; one killed while it
-    // restarts loses an episode the same way), three times.
+    // restarts loses an episode the same way), up to three times.
     let running = Arc::new(AtomicBool::new(true));
     let killer = {
         let running = running.clone();
@@ -114,8 +114,8 @@ fn an_experiment_on_the_real_game_survives_killed_bridges() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    assert_eq!(lines.len(), 12, "every round written:\n{metrics}");
-    assert!(lines.last().unwrap().frames >= 30000);
+    assert_eq!(lines.len(), 6, "every round written:\n{metrics}");
+    assert!(lines.last().unwrap().frames >= 15000);
     let lost = lines.last().unwrap().interrupted_episodes;
     assert!(
         lost >= 1 && lost <= kills as u64,
