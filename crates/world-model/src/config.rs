@@ -111,6 +111,15 @@ pub struct AttentionConfig {
     /// as of learned behaviours), and more resets only run the fit to `max_steps`. Ours: 0,
     /// off, Algorithm 1 as the paper has it; the learned-behaviour configs set 0.02.
     pub plateau_repeat_tolerance: f64,
+    /// The running accuracy counts only the pairs whose side of ½ their own data decides:
+    /// |ρ − ½| > z·√(ρ(1 − ρ)/N(X, b)) for this z (a deterministic pair always counts). A pair
+    /// seen a few times with mixed outcomes, as of stochastic learned behaviours, may lie on
+    /// either side of ½ by chance, and such pairs keep the accuracy of every pair below the
+    /// target whatever the weights, so each fit runs to `max_steps`. Ours: 0, every pair
+    /// counts, as in the paper's Algorithm 1; the learned-behaviour configs set 2. The loss
+    /// is the same either way; the generative model's fit counts every pair.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub decided_z: f64,
     /// The burn backend that trains and runs the model (ours: Flex; NdArray in builds with
     /// the `ndarray` feature).
     pub backend: BackendKind,
@@ -118,6 +127,11 @@ pub struct AttentionConfig {
     /// out of a written config).
     #[serde(skip_serializing_if = "PairQuery::is_sum")]
     pub pair_query: PairQuery,
+}
+
+/// Whether a setting is 0, its off value (left out of a written config).
+fn is_zero(value: &f64) -> bool {
+    *value == 0.0
 }
 
 impl Default for AttentionConfig {
@@ -142,6 +156,7 @@ impl Default for AttentionConfig {
             plateau_patience: 1000,
             plateau_tolerance: 1e-6,
             plateau_repeat_tolerance: 0.0,
+            decided_z: 0.0,
             backend: BackendKind::Flex,
             pair_query: PairQuery::Sum,
         }
@@ -231,6 +246,7 @@ impl AttentionConfig {
             0.0,
             1.0,
         )?;
+        check_number("decided_z", self.decided_z, 0.0, 100.0)?;
         if self.pair_query == PairQuery::Joint
             && self.identity_embedding != IdentityEmbeddingKind::FrozenText
         {

@@ -39,6 +39,9 @@ struct Session {
     data: TrainingSet,
     sampler: BatchSampler,
     loss: PairLoss,
+    /// `[pairs]` whether a pair counts toward the accuracy
+    /// ([`decided_z`](crate::AttentionConfig::decided_z)); `None`: every pair does.
+    decided: Option<Vec<bool>>,
     /// The network's weights on the host as the last step left them (`None`: read them from
     /// the network, after a reset).
     weights: Option<Weights>,
@@ -67,8 +70,9 @@ impl AttentionModel {
     /// goes on from the last fit's), and Adam
     /// minimises the mean binary cross-entropy against the soft targets ρ(X, b) on batches of
     /// up to `max_batch` unique (X, b) pairs drawn uniformly (all pairs when there are fewer).
-    /// Training runs for at least `min_steps` and until the running accuracy reaches
-    /// `target_accuracy`; at a local minimum (see [`AttentionConfig`](crate::AttentionConfig)) the weights are reset
+    /// Training runs for at least `min_steps` and until the running accuracy (on the pairs
+    /// [`decided_z`](crate::AttentionConfig::decided_z) counts) reaches `target_accuracy`;
+    /// at a local minimum (see [`AttentionConfig`](crate::AttentionConfig)) the weights are reset
     /// again; after `max_steps` it stops regardless. The running accuracy describes the
     /// current weights only: after a reset it starts from no evidence (a bias-corrected
     /// average), and the stop test waits until it has seen ⌈1/(1 − s)⌉ of their batches
@@ -91,7 +95,7 @@ impl AttentionModel {
         if self.config.reset_before_fit {
             self.reset(first_weights);
         }
-        let session = self.session(data, seed);
+        let session = self.session(data, stats, seed);
         let config = self.config.clone();
         let mut trainer = ModelTrainer {
             model: self,
@@ -136,7 +140,7 @@ impl AttentionModel {
             return Err(WorldModelError::NoData);
         }
         let data = self.prepare(stats, describe)?;
-        let mut session = self.session(data, seed);
+        let mut session = self.session(data, stats, seed);
         let (loss, running) = self.run_steps(&mut session, steps);
         Ok(FitReport {
             steps,
@@ -176,7 +180,7 @@ impl AttentionModel {
         seed: u64,
     ) -> f64 {
         let data = self.prepare(stats, describe).expect("valid test data");
-        let mut session = self.session(data.clone(), seed);
+        let mut session = self.session(data.clone(), stats, seed);
         session.reference = Some(Reference {
             inputs: self.vocab_inputs(&self.device, &data.joint),
             data,
@@ -214,7 +218,7 @@ impl AttentionModel {
     }
 
     /// The tensors and sampler of one training run, on the vocabulary rows `data` uses.
-    fn session(&self, data: TrainingSet, seed: u64) -> Session {
+    fn session(&self, data: TrainingSet, stats: &TransitionStats, seed: u64) -> Session {
         let sampler = BatchSampler::new(
             data.len(),
             self.config.max_batch,
@@ -226,6 +230,7 @@ impl AttentionModel {
             data,
             sampler,
             loss: PairLoss::default(),
+            decided: decided_pairs(stats, self.config.decided_z, self.config.rho_epsilon),
             weights: None,
             helper: (self.threads >= 2).then(Helper::spawn),
             #[cfg(test)]
@@ -250,7 +255,13 @@ impl AttentionModel {
             .step(self.config.learning_rate, &mut weights, grads, helper);
         session.weights = Some(weights);
         self.inference = OnceLock::new();
-        batch_accuracy(&session.loss.logits, &session.loss.targets)
+        let decided = session.decided.as_deref();
+        batch_accuracy(
+            &session.loss.logits,
+            &session.loss.targets,
+            indices,
+            decided,
+        )
     }
 
     /// Puts the session's weights into the network (after its last step).
@@ -343,7 +354,7 @@ impl AttentionModel {
             .optimizer
             .step(self.config.learning_rate, self.net.clone(), grads);
         self.inference = OnceLock::new();
-        let accuracy = batch_accuracy(&logits, &rho);
+        let accuracy = batch_accuracy(&logits, &rho, &indices, session.decided.as_deref());
         (session.loss.logits, session.loss.targets) = (logits, rho);
         accuracy
     }
@@ -502,15 +513,37 @@ fn fit_loop(config: &AttentionConfig, trainer: &mut impl Trainer) -> FitLoop {
     }
 }
 
-/// The fraction of pairs where (f > 0.5) == (ρ > 0.5).
-fn batch_accuracy(logits: &[f32], rho: &[f32]) -> f64 {
-    let n = logits.len().max(1) as f64;
-    let correct = logits
-        .iter()
-        .zip(rho)
-        .filter(|&(&z, &r)| (z > 0.0) == (r > 0.5))
-        .count();
-    correct as f64 / n
+/// The fraction of the batch's pairs (`indices`) where (f > 0.5) == (ρ > 0.5), of those
+/// `decided` counts (all when `None`; 1 when it counts none).
+fn batch_accuracy(logits: &[f32], rho: &[f32], indices: &[u32], decided: Option<&[bool]>) -> f64 {
+    let (mut counted, mut correct) = (0usize, 0usize);
+    for ((&z, &r), &i) in logits.iter().zip(rho).zip(indices) {
+        if decided.is_none_or(|d| d[i as usize]) {
+            counted += 1;
+            correct += usize::from((z > 0.0) == (r > 0.5));
+        }
+    }
+    if counted == 0 {
+        1.0
+    } else {
+        correct as f64 / counted as f64
+    }
+}
+
+/// Per entry of `stats`, whether its ρ lies more than `z` standard errors from ½:
+/// |ρ − ½| > z·√(ρ(1 − ρ)/N) at smoothing `epsilon`; `None` when `z` is 0 (every pair counts).
+fn decided_pairs(stats: &TransitionStats, z: f64, epsilon: f64) -> Option<Vec<bool>> {
+    (z > 0.0).then(|| {
+        stats
+            .entries()
+            .iter()
+            .map(|e| {
+                let rho = e.counts.rho(epsilon);
+                let n = e.counts.total.max(1) as f64;
+                (rho - 0.5).abs() > z * (rho * (1.0 - rho) / n).sqrt()
+            })
+            .collect()
+    })
 }
 
 #[cfg(test)]
@@ -800,7 +833,7 @@ mod tests {
             let data = m.prepare(&stats, &describe).unwrap();
             m.reset(7);
             // A few steps first, so that the weights are not the initial ones.
-            let mut session = m.session(data.clone(), 0);
+            let mut session = m.session(data.clone(), &stats, 0);
             m.run_steps(&mut session, 5);
             let all: Vec<u32> = (0..data.len() as u32).collect();
             for indices in [&all[..], &all[..97]] {
@@ -1045,12 +1078,75 @@ mod tests {
     #[test]
     fn the_host_loss_is_bce_with_soft_targets() {
         let (logits, rho) = ([0.0, 2.0, -1.0], [0.5, 1.0, 0.9]);
-        let (loss, accuracy) = (batch_loss(&logits, &rho), batch_accuracy(&logits, &rho));
+        let (loss, accuracy) = (
+            batch_loss(&logits, &rho),
+            batch_accuracy(&logits, &rho, &[0, 1, 2], None),
+        );
         let bce = |z: f64, r: f64| -(r * sigmoid(z).ln() + (1.0 - r) * (1.0 - sigmoid(z)).ln());
         let expected = (bce(0.0, 0.5) + bce(2.0, 1.0) + bce(-1.0, 0.9)) / 3.0;
         // The targets are f32, so 0.9 is 0.9 only to f32 precision.
         assert!((loss - expected).abs() < 1e-6, "{loss} vs {expected}");
         // z = 0 means f = 0.5, which is "not > 0.5", agreeing with ρ = 0.5.
         assert!((accuracy - 2.0 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn only_pairs_their_data_decides_count_toward_the_accuracy() {
+        let item = |id, a| Item::new(Identity(id), Attribute(a));
+        let x = AbstractState::new([item(1, 0)]);
+        let mut stats = TransitionStats::new();
+        // Pair 0 succeeds once, pair 1 fails once (deterministic: both count); pair 2 has 2 of
+        // 3 (ρ 0.67, 0.27 from ½ in standard errors of 0.27: undecided at z = 2); pair 3 has
+        // 18 of 20 (0.4 from ½, standard error 0.067: decided).
+        for (attribute, outcomes) in [
+            (1, vec![true]),
+            (2, vec![false]),
+            (3, vec![true, true, false]),
+            (4, [vec![true; 18], vec![false; 2]].concat()),
+        ] {
+            for outcome in outcomes {
+                stats.record(
+                    &x,
+                    &Behaviour::new(item(1, 0), Attribute(attribute)),
+                    outcome,
+                );
+            }
+        }
+        let decided = decided_pairs(&stats, 2.0, 1e-3).unwrap();
+        assert_eq!(decided, [true, true, false, true]);
+        assert_eq!(decided_pairs(&stats, 0.0, 1e-3), None);
+        // Logits right on pairs 0 and 3, wrong on 1 and 2; batch order 2, 3, 0, 1.
+        let (logits, rho) = ([-1.0, 3.0, 2.0, 1.0], [0.67, 0.9, 1.0, 0.0]);
+        let indices = [2, 3, 0, 1];
+        assert_eq!(batch_accuracy(&logits, &rho, &indices, None), 0.5);
+        let on_decided = batch_accuracy(&logits, &rho, &indices, Some(&decided));
+        assert!((on_decided - 2.0 / 3.0).abs() < 1e-12, "{on_decided}");
+        // A batch of undecided pairs alone has nothing to get wrong.
+        assert_eq!(batch_accuracy(&[-1.0], &[0.67], &[2], Some(&decided)), 1.0);
+    }
+
+    #[test]
+    fn with_decided_pairs_a_fit_on_coin_flips_ends_at_min_steps() {
+        // Every pair is a fair coin seen 4 times (2 of 4): none is decided, so the running
+        // accuracy is 1 and the fit ends at min_steps; counting every pair, it runs on.
+        let mut stats = TransitionStats::new();
+        for (x, b) in random_pairs(5, 40, &[KEY.0, DOOR.0, PLAYER.0], 3) {
+            for outcome in [true, false, true, false] {
+                stats.record(&x, &b, outcome);
+            }
+        }
+        let fit = |decided_z| {
+            let mut m = model(AttentionConfig {
+                min_steps: 20,
+                max_steps: 400,
+                decided_z,
+                ..small_config()
+            });
+            m.fit(&stats, &describe, 3).unwrap()
+        };
+        let decided = fit(2.0);
+        assert!(decided.converged && decided.steps == 20, "{decided:?}");
+        let all = fit(0.0);
+        assert!(all.steps > 20, "{all:?}");
     }
 }
