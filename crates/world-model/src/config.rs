@@ -112,12 +112,14 @@ pub struct AttentionConfig {
     /// off, Algorithm 1 as the paper has it; the learned-behaviour configs set 0.02.
     pub plateau_repeat_tolerance: f64,
     /// The running accuracy counts only the pairs whose side of ½ their own data decides:
-    /// |ρ − ½| > z·√(ρ(1 − ρ)/N(X, b)) for this z (a deterministic pair always counts). A pair
-    /// seen a few times with mixed outcomes, as of stochastic learned behaviours, may lie on
-    /// either side of ½ by chance, and such pairs keep the accuracy of every pair below the
-    /// target whatever the weights, so each fit runs to `max_steps`. Ours: 0, every pair
-    /// counts, as in the paper's Algorithm 1; the learned-behaviour configs set 2. The loss
-    /// is the same either way; the generative model's fit counts every pair.
+    /// |ρ − ½| > z·√(ρ(1 − ρ)/N(X, b)) for this z, with ρ the smoothed target (so a pair whose
+    /// outcomes all agree, even one seen once, always counts). A pair seen a few times with
+    /// mixed outcomes, as of stochastic learned behaviours, may lie on either side of ½ by
+    /// chance, and such pairs keep the accuracy of every pair below the target whatever the
+    /// weights, so each fit runs to `max_steps`. Ours: 0, every pair counts, as in the
+    /// paper's Algorithm 1 (docs/behaviour-learning.md has what 2 did on learned
+    /// behaviours). The loss is the same either way; the generative model's fit counts every
+    /// pair.
     #[serde(skip_serializing_if = "is_zero")]
     pub decided_z: f64,
     /// The burn backend that trains and runs the model (ours: Flex; NdArray in builds with
