@@ -115,9 +115,9 @@ pub struct AttentionConfig {
     /// |ρ − ½| > z·√(ρ(1 − ρ)/N(X, b)) for this z, with ρ the smoothed target (so a pair whose
     /// outcomes all agree, even one seen once, always counts). A pair seen a few times with
     /// mixed outcomes, as of stochastic learned behaviours, may lie on either side of ½ by
-    /// chance, and such pairs keep the accuracy of every pair below the target whatever the
-    /// weights, so each fit runs to `max_steps`. Ours: 0, every pair counts, as in the
-    /// paper's Algorithm 1 (docs/behaviour-learning.md has what 2 did on learned
+    /// chance, and such pairs can hold the accuracy of every pair below the target whatever
+    /// the weights, so that each fit runs to `max_steps`. Ours: 0, every pair counts, as in
+    /// the paper's Algorithm 1 (docs/behaviour-learning.md has what 2 did on learned
     /// behaviours). The loss is the same either way; the generative model's fit counts every
     /// pair.
     #[serde(skip_serializing_if = "is_zero")]
